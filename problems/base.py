@@ -16,7 +16,8 @@ protocol has two parts:
   ``exact_profile()``,
   ``score_mask()``,
   ``boundary_work()`` (exact momentum/energy input through the boundaries),
-  ``linear_growth()``, the contact-study hooks ``probe_plan()``,
+  ``linear_growth()``, ``relaxation_start()`` (glass arrangements), the
+  contact-study hooks ``probe_plan()``,
   ``probe()`` and ``probe_scores()``, and for grid problems
   ``constant_coefficient`` (grid problems also carry a ``solve_options``
   field: options every solve needs, e.g. ``remove_mean``).
@@ -163,6 +164,15 @@ class Problem:
         ``pressure``, ``internal_energy``.
         """
         return None
+
+    def relaxation_start(self, resolution: int, seed: int = 0) -> tuple:
+        """(starting ParticleSet, target density callable) for a relaxed glass.
+
+        Scenes that can be set up on a glass (the 2-d contact scenes) override
+        it and accept the relaxed positions in ``initial_state(resolution,
+        positions=...)``. Default: ValueError (lattice only).
+        """
+        raise ValueError(f"problem {self.name!r} has no glass arrangement (lattice only)")
 
     def linear_growth(self, compressible: bool = True) -> object | None:
         """Linear-theory growth of a seeded mode, or None (no instability)."""

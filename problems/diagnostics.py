@@ -6,7 +6,18 @@
   C, D are the volume-weighted sums sum V_i s_i etc. (V_i = m_i/rho_i, the
   particle estimate of the integrals their grid sums approximate). For the
   seed v_y = A sin(k x) on rows of evenly spaced particles, M = A exactly.
+* :func:`mode_projection` -- the signed counterpart, 2 C / D (or 2 S / D): the
+  projection of v_y on cos(k x) (or sin(k x)) with the same weights. An
+  oscillation changes its sign; a growing mode keeps it.
 * :func:`fit_growth_rate` -- least-squares slope of ln M over a time window.
+* :func:`growth_fit` -- the fit that cannot be fooled: after the transient
+  (``t >= t_start``), before saturation (``M < linear_limit``), on the
+  longest run of samples over which M rises strictly and stays above
+  ``FIT_FLOOR`` times its initial value; a run that rises by less than a
+  factor e over that window is ``no growth`` and gets no rate. The floor
+  matters: an oscillation of the seed, M0 |cos w t|, rises by an arbitrary
+  factor from its zeros, but by at most 1/FIT_FLOOR = 2 < e from the floor,
+  so a standing lattice oscillation is never reported as growth.
 * :func:`self_convergence` -- mean |M_N - M_2N| over time between successive
   resolutions, and the observed order log2 of their ratio.
 * :func:`density_grid`, :func:`threshold_shape` -- the SPH density
@@ -29,6 +40,12 @@ from scipy.spatial import cKDTree
 from solvers.sph.kernels import get_kernel, kernel_values
 
 MIN_FIT_POINTS = 3
+FIT_FLOOR = 0.5
+"""The fit window may only start where M >= FIT_FLOOR * M(t = 0) (module notes)."""
+MIN_GROWTH = 1.0
+"""Least rise of ln M over the fit window for a rate to be reported (a factor e)."""
+GROWTH = "growth"
+NO_GROWTH = "no growth"
 
 
 def mode_amplitude(positions, vy, volumes, k: float, interfaces,
@@ -56,17 +73,105 @@ def mode_amplitude(positions, vy, volumes, k: float, interfaces,
         raise ValueError("vy and volumes must have one entry per particle")
     if not (k > 0) or len(interfaces) == 0:
         raise ValueError("k must be > 0 and at least one interface given")
-    y = pos[:, 1]
+    w = vol * np.exp(-k * _interface_distance(pos[:, 1], interfaces, period_y))
+    s = np.sum(w * vy * np.sin(k * pos[:, 0]))
+    c = np.sum(w * vy * np.cos(k * pos[:, 0]))
+    return 2.0 * math.hypot(s, c) / np.sum(w)
+
+
+def mode_projection(positions, vy, volumes, k: float, interfaces,
+                    period_y: float | None = 1.0, phase: str = "cos") -> float:
+    """Signed projection 2 sum w v_y cos(k x) / sum w (``phase`` "cos" or "sin").
+
+    Same weights as :func:`mode_amplitude`; for the seed v_y = A cos(k x) on
+    evenly spaced rows it is A.
+    """
+    if phase not in ("cos", "sin"):
+        raise ValueError(f"phase must be 'cos' or 'sin'; got {phase!r}")
+    pos = np.asarray(positions, dtype=float)
+    w = np.asarray(volumes, dtype=float) * np.exp(-k * _interface_distance(
+        pos[:, 1], interfaces, period_y))
+    f = np.cos(k * pos[:, 0]) if phase == "cos" else np.sin(k * pos[:, 0])
+    return float(2.0 * np.sum(w * np.asarray(vy, dtype=float) * f) / np.sum(w))
+
+
+def _interface_distance(y, interfaces, period_y) -> np.ndarray:
     dist = np.full(len(y), np.inf)
     for yi in interfaces:
         d = np.abs(y - yi)
         if period_y is not None:
             d = np.minimum(d, period_y - d % period_y)
         dist = np.minimum(dist, d)
-    w = vol * np.exp(-k * dist)
-    s = np.sum(w * vy * np.sin(k * pos[:, 0]))
-    c = np.sum(w * vy * np.cos(k * pos[:, 0]))
-    return 2.0 * math.hypot(s, c) / np.sum(w)
+    return dist
+
+
+def growth_fit(times, amplitudes, t_start: float, linear_limit: float,
+               min_points: int = MIN_FIT_POINTS) -> dict:
+    """Exponential growth on the admissible window of a time series (module notes).
+
+    Parameters
+    ----------
+    times, amplitudes : sequence of float
+        The series, starting at t = 0 (its first value is the seed amplitude).
+    t_start : float
+        End of the initial transient: the window starts no earlier.
+    linear_limit : float
+        Saturation: the window ends before the first sample with M >= this.
+    min_points : int
+        Fewest samples a window may have.
+
+    Returns
+    -------
+    dict
+        ``status`` (``GROWTH`` or ``NO_GROWTH``), ``rate`` (NaN unless
+        growth), ``window`` ([t_lo, t_hi] of the chosen samples, or None),
+        ``points``, ``growth`` (ln of the rise over the window), ``r2``,
+        ``intercept`` (of ln M = rate t + intercept), and ``reason`` (why no
+        growth).
+    """
+    t = np.asarray(times, dtype=float)
+    a = np.asarray(amplitudes, dtype=float)
+    out = {"status": NO_GROWTH, "rate": math.nan, "window": None, "points": 0,
+           "growth": math.nan, "r2": math.nan, "intercept": math.nan, "reason": ""}
+    if t.size < 2 or a.size != t.size or not (np.isfinite(a[0]) and a[0] > 0):
+        out["reason"] = "no series (or a non-positive first value)"
+        return out
+    floor = FIT_FLOOR * a[0]
+    ok = np.isfinite(a) & (t >= t_start) & (a >= floor)
+    saturated = np.nonzero(np.isfinite(a) & (a >= linear_limit))[0]
+    if saturated.size:
+        ok[saturated[0]:] = False
+    best = None  # (points, growth, lo, hi) of the longest strictly rising run
+    i = 0
+    while i < t.size:
+        if not ok[i]:
+            i += 1
+            continue
+        j = i
+        while j + 1 < t.size and ok[j + 1] and a[j + 1] > a[j]:
+            j += 1
+        run = (j - i + 1, math.log(a[j] / a[i]), i, j)
+        if best is None or run[:2] > best[:2]:
+            best = run
+        i = j + 1
+    if best is None or best[0] < min_points:
+        out["reason"] = (f"fewer than {min_points} rising samples after t = {t_start:g} "
+                         f"above {FIT_FLOOR:g} of the seed and below {linear_limit:g}")
+        if best is not None:
+            out.update(window=[float(t[best[2]]), float(t[best[3]])], points=best[0],
+                       growth=best[1])
+        return out
+    _, growth, lo, hi = best
+    sel = slice(lo, hi + 1)
+    fit = fit_growth_rate(t[sel], a[sel], (t[lo], t[hi]))
+    out.update(window=[float(t[lo]), float(t[hi])], points=hi - lo + 1, growth=growth,
+               r2=fit["r2"], intercept=fit.get("intercept", math.nan))
+    if growth < MIN_GROWTH:
+        out["reason"] = (f"rises by a factor {math.exp(growth):.3g} < e over "
+                         f"[{t[lo]:g}, {t[hi]:g}]")
+        return out
+    out.update(status=GROWTH, rate=fit["rate"])
+    return out
 
 
 def fit_growth_rate(times, amplitudes, window) -> dict:

@@ -1,7 +1,8 @@
 """Studies: a sweep of cases and the report section that shows it.
 
-A study has ``kind``, ``name``, ``specs()`` (its cases, :class:`CaseSpec`) and
-``section(cases, out)`` (Markdown rendered from the stored cases, writing its
+A study has ``kind``, ``name``, ``specs()`` (its cases, :class:`CaseSpec`),
+``prepare(store)`` (called before the sweep) and ``section(cases, out)``
+(Markdown rendered from the stored cases, writing its
 tables and plots under ``out``). ``report``, ``converge``, ``work-precision``
 and ``elliptic --convergence/--work-precision`` all run studies through the
 same sweep and render them the same way; the contact study
@@ -52,6 +53,9 @@ class Study:
     @property
     def name(self) -> str:
         return self.title or self.problem
+
+    def prepare(self, store) -> None:
+        """Set up what the cases need before the sweep (nothing for SPH/elliptic)."""
 
     def specs(self) -> list[CaseSpec]:
         """The cases: explicit ones, or methods x tolerances x resolutions."""
@@ -128,6 +132,8 @@ def run_studies(studies, store, workers=None, scheduler=None, progress=True) -> 
     """Run all studies' unfinished cases in one sweep; return (summary, [(study, cases)])."""
     from reports.store.sweep import run_sweep
 
+    for study in studies:
+        study.prepare(store)
     specs = [s for study in studies for s in study.specs()]
     summary = run_sweep(specs, store, workers=workers, scheduler=scheduler, progress=progress)
     return summary, [(study, [store.get(summary.keys[s]) for s in study.specs()])

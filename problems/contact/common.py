@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from solvers.sph.state import ParticleSet
@@ -28,3 +30,13 @@ def output_times(t_end: float, step: float) -> np.ndarray:
     if t[-1] < t_end * (1 - 1e-12):
         t = np.append(t, t_end)
     return t
+
+
+@dataclass(frozen=True)
+class Fields:
+    """Reference fields at points (the names every reference returns)."""
+
+    density: np.ndarray
+    velocity: np.ndarray
+    pressure: np.ndarray
+    internal_energy: np.ndarray

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from problems.base import Problem, positive, resolution_int, validate_common, validate_seed
-from problems.contact.common import output_times, particle_set
+from problems.contact.common import Fields, output_times, particle_set
 from problems.diagnostics import density_grid, threshold_shape
 from problems.lattices import periodic_lattice
 from solvers.sph.state import ParticleSet
@@ -81,14 +81,26 @@ class SquareProblem(Problem):
                 "bulk_velocity": list(self.bulk_velocity), "threshold": self.threshold,
                 "t_end": self.t_end, "source": self.source}
 
-    def initial_state(self, resolution: int, seed: int = 0) -> ParticleSet:
-        """Two cubic lattices (deterministic; ``seed`` accepted for the interface)."""
+    def initial_state(self, resolution: int, seed: int = 0,
+                      positions: np.ndarray | None = None) -> ParticleSet:
+        """Two cubic lattices, or two copies of a uniform tile (e.g. a glass).
+
+        ``positions``: N^2 equal-mass positions tiling the periodic unit box
+        (the outer fluid keeps those outside the square; the square gets the
+        whole tile scaled by 1/2 into it, spacing ratio 2, equal masses).
+        The lattices are deterministic (``seed`` is accepted for the interface).
+        """
         n = self.check_resolution(resolution)
         validate_seed(seed)
-        outer = periodic_lattice((0.0, 0.0), (1.0, 1.0), (n, n))
-        outer = outer[~self.inside(outer)]
-        lo, hi = 0.5 - 0.5 * self.side, 0.5 + 0.5 * self.side
-        inner = periodic_lattice((lo, lo), (hi, hi), (n, n))  # spacing side/n = 1/(2n)
+        lo = 0.5 - 0.5 * self.side
+        if positions is None:
+            tile = periodic_lattice((0.0, 0.0), (1.0, 1.0), (n, n))
+        else:
+            tile = np.asarray(positions, dtype=float)
+            if tile.shape != (n * n, 2) or np.any(tile < 0.0) or np.any(tile >= 1.0):
+                raise ValueError(f"positions must be {n * n} points in the unit box")
+        outer = tile[~self.inside(tile)]
+        inner = lo + self.side * tile  # spacing side/n = 1/(2n)
         pos = np.vstack((outer, inner))
         rho = np.concatenate((np.full(len(outer), self.rho_out), np.full(len(inner), self.rho_in)))
         vel = np.tile(np.array(self.bulk_velocity), (len(pos), 1))
@@ -96,6 +108,20 @@ class SquareProblem(Problem):
         return particle_set(pos, vel, self.rho_out / n**2, u, rho, box_lo=(0.0, 0.0),
                             box_hi=(1.0, 1.0), periodic=(True, True),
                             boundary=np.zeros(len(pos), dtype=bool))
+
+    def relaxation_start(self, resolution: int, seed: int = 0) -> tuple:
+        """(random start of the uniform N^2 tile, target density 1) for a glass."""
+        from dataclasses import replace
+
+        from problems.arrangements.glass import random_start
+
+        n = self.check_resolution(resolution)
+        tile = periodic_lattice((0.0, 0.0), (1.0, 1.0), (n, n))
+        rows = particle_set(tile, np.zeros_like(tile), 1.0 / n**2, np.ones(n * n),
+                            np.ones(n * n), box_lo=(0.0, 0.0), box_hi=(1.0, 1.0),
+                            periodic=(True, True), boundary=np.zeros(n * n, dtype=bool))
+        start = random_start(n * n, (0.0, 0.0), (1.0, 1.0), seed=seed)
+        return replace(rows, positions=start), lambda x: np.ones(len(x))
 
     def check_resolution(self, resolution) -> int:
         """N >= 8 and a multiple of 4 (the square's edges between lattice planes)."""
@@ -154,17 +180,9 @@ class SquareReference:
         x = np.asarray(x, dtype=float)
         inside = p.inside(x, t)
         rho = np.where(inside, p.rho_in, p.rho_out)
-        return _Fields(density=rho, velocity=np.full(len(x), p.bulk_velocity[0]),
+        return Fields(density=rho, velocity=np.full(len(x), p.bulk_velocity[0]),
                        pressure=np.full(len(x), p.pressure),
                        internal_energy=p.pressure / ((p.gamma - 1.0) * rho))
-
-
-@dataclass(frozen=True)
-class _Fields:
-    density: np.ndarray
-    velocity: np.ndarray
-    pressure: np.ndarray
-    internal_energy: np.ndarray
 
 
 def square_catalogue() -> list:

@@ -6,6 +6,7 @@ Every plot is written to ``out/plots/contact-<name>.png``; ``runs`` are
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import matplotlib
@@ -15,47 +16,84 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 
-def make_plots(main, problems: dict, theory: dict, out) -> dict:
+def make_plots(main, problems: dict, theory: dict, out, null_case=None) -> dict:
     """Write every plot that has data; return {title: path}."""
     out = Path(out) / "plots"
     out.mkdir(parents=True, exist_ok=True)
     plots = {}
-    for scene in ("kelvin-helmholtz", "rayleigh-taylor"):
+    for scene in ("kelvin-helmholtz", "rayleigh-taylor", "rayleigh-taylor-viscous"):
         sel = [r for r in main if r.problem == scene and len(r.times)]
         if sel:
-            plots[f"{scene} mode amplitude"] = _amplitude(sel, problems[scene], theory, out)
+            plots[f"{scene} growth"] = _growth(sel, problems[scene], theory, out)
+    if null_case is not None and "series:amplitude" in null_case.arrays:
+        plots["null test (lattice)"] = _null(null_case, out)
     for scene in ("square", "square-moving", "kelvin-helmholtz"):
         sel = [r for r in main if r.problem == scene and r.snapshots]
         if sel:
             plots[f"{scene} density maps"] = _maps(sel, scene, out)
-    sel = [r for r in main if r.problem == "rayleigh-taylor" and r.snapshots]
-    if sel:
-        plots["rayleigh-taylor interface"] = _rt_interface(sel, problems["rayleigh-taylor"], out)
+    for scene in ("rayleigh-taylor", "rayleigh-taylor-viscous"):
+        sel = [r for r in main if r.problem == scene and r.snapshots]
+        if sel:
+            plots[f"{scene} interface"] = _rt_interface(sel, problems[scene], out)
     sel = [r for r in main if r.problem == "sod" and r.snapshots]
     if sel:
         plots["sod pressure at the contact"] = _sod(sel, problems["sod"], out)
     return plots
 
 
-def _amplitude(runs, problem, theory, out) -> str:
-    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+def _growth(runs, problem, theory, out) -> str:
+    """|fit series| against t per variant, its fit window and linear theory through it."""
+    fig, ax = plt.subplots(figsize=(7.0, 4.8))
+    lt = theory.get(problem.name, {}).get("rate")
+    series = problem.fit_series
+    lows = []
     for r in runs:
-        ax.semilogy(r.times, r.series["amplitude"], label=f"{r.variant} ({r.status})")
-    lt = theory.get(problem.name)
+        if series not in r.series:
+            continue
+        values = np.abs(np.asarray(r.series[series], dtype=float))
+        lows.append(np.nanmin(values[values > 0]) if np.any(values > 0) else 1e-4)
+        s = r.record.get("scores", {})
+        (line,) = ax.semilogy(r.times, values, lw=1.2,
+                              label=f"{r.variant}: {s.get('fit', r.status)}"
+                              + (f" {s['growth_ratio']:.2f}x" if s.get("fit") == "growth"
+                                 else ""))
+        window = s.get("fit_window")
+        if window:
+            ax.axvspan(window[0], window[1], color=line.get_color(), alpha=0.08, lw=0)
+            if lt and s.get("fit") == "growth":
+                tw = np.linspace(window[0], window[1], 20)
+                a0 = math.exp(s["fit_intercept"] + s["growth_rate"] * window[0])
+                ax.semilogy(tw, a0 * np.exp(lt * (tw - window[0])), "--",
+                            color=line.get_color(), lw=0.9)
+    ax.axhline(problem.linear_limit, color="0.5", lw=0.8, ls=":")
+    ax.axvline(problem.fit_start, color="0.5", lw=0.8, ls=":")
     if lt:
-        t = np.linspace(0, problem.t_end, 50)
-        a0 = runs[0].series["amplitude"][0]
-        ax.semilogy(t, a0 * np.exp(lt["rate"] * t), "k--", lw=1,
-                    label=f"linear theory, rate {lt['rate']:.3f}")
-    lo, hi = problem.fit_window
-    ax.axvspan(lo, hi, color="0.9", zorder=0, label="fit window")
-    ax.set_ylim(bottom=max(1e-4, 0.1 * min(min(r.series["amplitude"]) for r in runs)),
-                top=1.0)
+        ax.plot([], [], "k--", lw=0.9, label=f"linear theory, rate {lt:.3f} (through each "
+                "fit window)")
+    ax.set_ylim(bottom=max(1e-5, 0.3 * min(lows)) if lows else 1e-4, top=1.0)
     ax.set_xlabel("t")
-    ax.set_ylabel("mode amplitude")
-    ax.set_title(f"{problem.name}: mode amplitude")
+    ax.set_ylabel(f"|{series}|")
+    ax.set_title(f"{problem.name}: {series} (shaded: fit windows; dotted: transient end "
+                 "and saturation)", fontsize=8)
+    ax.legend(fontsize=6)
+    return _save(fig, out / f"contact-{problem.name}-growth.png")
+
+
+def _null(case, out) -> str:
+    """The null test's amplitude over its seed value, with the tolerance band."""
+    t = np.asarray(case.arrays["times"], dtype=float)
+    a = np.asarray(case.arrays["series:amplitude"], dtype=float)
+    s = case.record.get("scores", {})
+    fig, ax = plt.subplots(figsize=(6.0, 3.8))
+    ax.plot(t, a / a[0], "b.-", ms=3, label=f"{case.config['kernel']}, eta "
+            f"{case.config.get('eta')}, {case.config.get('arrangement', 'lattice')}: max "
+            f"dev {s.get('null_test_max_deviation', math.nan):.3f}")
+    ax.axhspan(0.9, 1.1, color="g", alpha=0.1, label="tolerance (10 %)")
+    ax.set_xlabel("t")
+    ax.set_ylabel("M(t) / M(0)")
+    ax.set_title("Null test: KH seed in a uniform fluid at rest (exact: 1)", fontsize=9)
     ax.legend(fontsize=7)
-    return _save(fig, out / f"contact-{problem.name}-amplitude.png")
+    return _save(fig, out / "contact-null-test.png")
 
 
 def _maps(runs, scene, out) -> str:
@@ -107,7 +145,7 @@ def _rt_interface(runs, problem, out) -> str:
             ax.set_xlim(0, problem.width)
             ax.set_ylim(0, 1)
             ax.set_aspect("equal")
-    return _save(fig, out / "contact-rayleigh-taylor-interface.png")
+    return _save(fig, out / f"contact-{problem.name}-interface.png")
 
 
 def _sod(runs, problem, out) -> str:

@@ -16,6 +16,8 @@ set-up, stepping and finalising, never the probes nor the warm-up.
 
 from __future__ import annotations
 
+import copy
+import math
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -95,12 +97,19 @@ def build_simulation(problem, particles: ParticleSet, scheme: SchemeConfig) -> S
 def warm_up(scheme: SchemeConfig, dim: int, gamma: float) -> float:
     """Compile (or load from cache) every loop on a small periodic lattice.
 
+    The lattice is large enough for any kernel and eta (the box holds two
+    pair-list radii with a margin).
+
     All formulations, kernels and dimensions share one compiled
     specialisation, so this costs compile time once per process.
     Returns the seconds spent.
     """
     t0 = time.perf_counter()
-    side = {1: 24, 2: 10, 3: 8}[dim]
+    # Enough particles per side that the periodic box holds two pair-list
+    # radii for this kernel and eta (a fixed 10 x 10 lattice refused
+    # wendland-c6 at eta 2: the warm-up, not the scene, was too small).
+    reach = 2.0 * (1.0 + scheme.skin) * scheme.kernel_spec.support * scheme.resolved_eta(dim)
+    side = max({1: 24, 2: 10, 3: 8}[dim], math.ceil(1.25 * reach))
     grid = (np.indices((side,) * dim).reshape(dim, -1).T + 0.5) / side
     rng = np.random.default_rng(0)
     n = grid.shape[0]
@@ -167,15 +176,21 @@ def simulate(problem, particles: ParticleSet, scheme: SchemeConfig,
 
 
 def run_scene(problem, scheme: SchemeConfig, resolution: int, *, probe: bool = False,
-              repeat_short: bool = False) -> SceneRun:
-    """Warm up, build the initial state at ``resolution`` and run it (module notes)."""
-    particles = problem.initial_state(resolution)
+              repeat_short: bool = False, particles: ParticleSet | None = None) -> SceneRun:
+    """Warm up, build the initial state at ``resolution`` and run it (module notes).
+
+    ``particles``: a prebuilt initial state (e.g. the scene on a relaxed
+    glass, :mod:`reports.contact.arrangements`) instead of
+    ``problem.initial_state(resolution)``; a repeat re-runs a copy of it.
+    """
+    given = particles
+    particles = problem.initial_state(resolution) if given is None else copy.deepcopy(given)
     compile_seconds = warm_up(scheme, particles.dim, problem.gamma)
     run = simulate(problem, particles, scheme, probe=probe)
     walls = [run.wall_seconds]
     while repeat_short and min(walls) < SHORT_RUN_SECONDS and len(walls) < MAX_REPEATS:
-        walls.append(simulate(problem, problem.initial_state(resolution), scheme,
-                              probe=probe).wall_seconds)
+        again = problem.initial_state(resolution) if given is None else copy.deepcopy(given)
+        walls.append(simulate(problem, again, scheme, probe=probe).wall_seconds)
     run.wall_seconds = min(walls)
     run.repeats = len(walls)
     run.compile_seconds = compile_seconds

@@ -7,7 +7,9 @@ CaseSpec
     ``method`` (SPH formulation, elliptic method, or contact variant),
     ``resolution`` (SPH resolution parameter or elliptic points per side),
     ``kernel`` (SPH and contact), ``tol`` and ``stop`` (elliptic), ``t_end``
-    (SPH and contact override). ``config()`` is the JSON dict hashed into the
+    (SPH and contact override), ``eta`` (SPH and contact; None: the
+    kernel's default) and ``arrangement`` (contact: "lattice" or
+    "glass"). ``config()`` is the JSON dict hashed into the
     store key; ``CaseSpec.from_config`` inverts it.
 run_case_config(config) -> dict
     Execute one case from its config; returns ``{"record": ..., "arrays": ...}``.
@@ -49,6 +51,8 @@ class CaseSpec:
     tol: float | None = None
     stop: str | None = None
     t_end: float | None = None
+    eta: float | None = None
+    arrangement: str | None = None
 
     def __post_init__(self):
         if self.kind not in KINDS:
@@ -77,10 +81,12 @@ class CaseSpec:
     def series(self) -> tuple:
         """Cases that differ only in resolution form one convergence series."""
         return (self.kind, self.problem, self.method, self.kernel, self.tol, self.stop,
-                self.t_end)
+                self.t_end, self.eta, self.arrangement)
 
     def label(self) -> str:
         extra = f", {self.kernel}" if self.kernel not in (None, "cubic-spline") else ""
+        extra += f", eta {self.eta:g}" if self.eta is not None else ""
+        extra += f", {self.arrangement}" if self.arrangement not in (None, "lattice") else ""
         tol = f", tol {self.tol:g}" if self.tol is not None else ""
         return f"{self.problem} / {self.method}{extra}{tol} / N={self.resolution}"
 
@@ -117,8 +123,9 @@ def run_sph(spec: CaseSpec) -> dict:
         raise ValueError(f"problem {spec.problem!r} is not an SPH problem")
     if spec.t_end is not None:
         problem = problem.with_t_end(spec.t_end)
-    run = run_scene(problem, scheme_for(problem, spec.method, spec.kernel), spec.resolution,
-                    repeat_short=True)
+    overrides = {} if spec.eta is None else {"eta": spec.eta}
+    run = run_scene(problem, scheme_for(problem, spec.method, spec.kernel, **overrides),
+                    spec.resolution, repeat_short=True)
     sim = run.sim
     record = {"status": run.status, "wall_seconds": run.wall_seconds,
               "compile_seconds": run.compile_seconds, "repeats": run.repeats,

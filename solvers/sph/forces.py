@@ -19,8 +19,10 @@ W(h_i) and W(h_j).
 Artificial conductivity (Price 2008), for the density formulations, with
 the pressure-difference signal velocity v_sig,u = sqrt(|P_i - P_j| / rho_bar_ij):
 
-    dU_i  += m_i sum_j m_j alpha_u v_sig,u (u_i - u_j) / rho_bar_ij * dWbar_ij/dr
+    dU_i  += m_i sum_j m_j alpha_u,ij v_sig,u (u_i - u_j) / rho_bar_ij * dWbar_ij/dr
 
+with alpha_u,ij = (alpha_u,i + alpha_u,j)/2 from the per-particle strengths
+(constant, or the Price 2008 switch of :mod:`~solvers.sph.conductivity`)
 (dWbar/dr < 0, so heat flows from the hotter particle; the pair terms are
 antisymmetric and conserve energy exactly). Each pair term is evaluated with the same operand order
 from both sides so that momentum is conserved to round-off.
@@ -56,8 +58,9 @@ def compute_forces(pos, vel, mass, xw, rho, h, q_factor, c_corr, f_gradh,
         When False, no viscous term is evaluated at all.
     u_spec, pressure : ndarray
         Specific internal energy and pressure (used by the conductivity only).
-    alpha_u : float
-        Conductivity strength.
+    alpha_u : ndarray
+        Per-particle conductivity strength (read only with ``use_conductivity``;
+        may be empty otherwise).
     use_conductivity : bool
         When False, no conduction term is evaluated at all.
     acc : ndarray, shape (N, 3)
@@ -130,7 +133,8 @@ def compute_forces(pos, vel, mass, xw, rho, h, q_factor, c_corr, f_gradh,
                 if use_conductivity:
                     rho_bar = 0.5 * (rho[i] + rho[j])
                     vsig_u = np.sqrt(abs(pressure[i] - pressure[j]) / rho_bar)
-                    dUv += ((mi * mj) * alpha_u * vsig_u * (u_spec[i] - u_spec[j])
+                    a_u = 0.5 * (alpha_u[i] + alpha_u[j])
+                    dUv += ((mi * mj) * a_u * vsig_u * (u_spec[i] - u_spec[j])
                             / rho_bar * (0.5 * (dwi + dwj)))
                 if vsig > vsig_i:
                     vsig_i = vsig

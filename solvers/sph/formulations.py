@@ -111,6 +111,26 @@ class Formulation:
         return self.weights_depend_on_evolved_variable and self.evolves_entropy
 
     @property
+    def entropy_from_true_density(self) -> bool:
+        """Whether the initial A takes the problem's true density (pressure-entropy).
+
+        The weights x = m A^(1/g) make y = sum_j x_j W a smoothed P^(1/g)
+        only if A_j = P_j / rho_j^g holds with the *true* density: with A
+        from the smoothed density the kernel error at a contact enters the
+        weights and the pressure (up to 37 % at the square's edges).
+        """
+        return self.smooths_pressure and self.evolves_entropy
+
+    @property
+    def entropy_rate_uses_rho_bar(self) -> bool:
+        """Whether dA/dt divides by the entropy-weighted density rho_bar = y / A^(1/g).
+
+        Pressure-entropy's u = A rho_bar^(g-1) / (g-1) (``specific_energy``),
+        so heating du gives dA = (g-1) rho_bar^(1-g) du, not rho's.
+        """
+        return self.smooths_pressure and self.evolves_entropy
+
+    @property
     def flags(self) -> tuple[bool, bool]:
         """``(smooth_pressure, evolve_entropy)`` as the compiled loops take them."""
         return self.smooths_pressure, self.evolves_entropy
@@ -223,7 +243,9 @@ def rates_of(evolve_entropy, gamma, mass, rho, du_thermo, du_visc) -> tuple[floa
     ``du_thermo`` and ``du_visc`` are dU/dt (not specific): the reversible
     part and the dissipative part (viscosity, conduction). Entropy
     formulations change A only through dissipation:
-    dA/dt = (g-1) rho^(1-g) du_visc/dt / m (GADGET-2 eq. 10).
+    dA/dt = (g-1) rho^(1-g) du_visc/dt / m (GADGET-2 eq. 10), with ``rho`` the
+    density of the formulation's own u(A): rho for density-entropy, rho_bar =
+    y / A^(1/g) for pressure-entropy (``Formulation.entropy_rate_uses_rho_bar``).
     """
     du = (du_thermo + du_visc) / mass
     if evolve_entropy:

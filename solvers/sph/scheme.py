@@ -48,7 +48,11 @@ class SchemeConfig:
     conductivity : bool
         Artificial conductivity (Price 2008); density formulations only.
     alpha_u : float
-        Conductivity strength.
+        Conductivity strength: the constant, or the ceiling of the switch.
+    conductivity_switch : bool
+        With conductivity: each particle's strength follows the Price (2008)
+        switch in [0, alpha_u] (:mod:`solvers.sph.conductivity`); False keeps
+        the constant alpha_u everywhere.
     """
 
     formulation: str = "density-energy"
@@ -65,6 +69,7 @@ class SchemeConfig:
     skin: float = 0.2
     conductivity: bool = False
     alpha_u: float = 1.0
+    conductivity_switch: bool = True
 
     def __post_init__(self) -> None:
         get_formulation(self.formulation)  # raise ValueError naming the known ones

@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from solvers.sph import density as _density
+from solvers.sph.conductivity import DECAY, laplacian_u, update_alpha_u
 from solvers.sph.forces import compute_forces
 from solvers.sph.formulations import (
     evolved_from_internal_energy,
@@ -89,6 +90,7 @@ class SPHSimulation:
         self._h_tolerance = float(scheme.h_tolerance)
         self._h_max_iterations = int(scheme.h_max_iterations)
         self._viscosity, self._conductivity = bool(scheme.viscosity), bool(scheme.conductivity)
+        self._switch = self._conductivity and bool(scheme.conductivity_switch)
         self.n = n = particles.n
         self.pos = np.zeros((n, 3))  # (N, 3) whatever dim: one compiled specialisation
         self.pos[:, : self.dim] = particles.positions
@@ -109,6 +111,9 @@ class SPHSimulation:
         self._alloc()
         self._init_boundary(particles)
         self._u_initial = np.array(particles.internal_energy, dtype=np.float64)
+        # The problem's own density, for the initial A of pressure-entropy (or None).
+        self._rho_true = (None if particles.density is None
+                          else np.array(particles.density, dtype=np.float64))
         self.time = 0.0
         self.steps = 0
         self.h_failures = 0
@@ -133,6 +138,11 @@ class SPHSimulation:
         self.balsara = np.ones(n)
         self.h_cap, self._h_guess = z(), z()
         self.u_spec = z() if self._conductivity else np.zeros(0)  # conductivity only
+        # Per-particle conductivity strength (constant, or the Price 2008 switch).
+        self.alpha_u = (np.full(n, self._alpha_u) if self._conductivity else np.zeros(0))
+        self.lap_u = z() if self._switch else np.zeros(0)
+        # rho_bar = y / A^(1/g) of pressure-entropy's dA/dt (that formulation only).
+        self.rho_bar = z() if self.formulation.entropy_rate_uses_rho_bar else np.zeros(0)
 
     def _init_boundary(self, particles: ParticleSet) -> None:
         # Empty when there are no boundary particles (the kernels test the length).
@@ -215,13 +225,26 @@ class SPHSimulation:
                        self.balsara, self.active, self.offsets, self.neigh, self.kid,
                        self.dim, self.box_lo, self.box_hi, self.periodic,
                        self._alpha, self._beta, self._viscosity,
-                       self.u_spec, self.pressure, self._alpha_u, self._conductivity,
+                       self.u_spec, self.pressure, self.alpha_u, self._conductivity,
                        self.acc, self.du_thermo, self.du_visc, self.drho_dt, self.vsig)
 
-    def _end(self, half_dt: float) -> None:
-        end_step(half_dt, self.evolve_entropy, self.gamma, self.mass, self.rho,
+    def _end(self, half_dt: float, e_state: np.ndarray) -> None:
+        rho = self.rho
+        if self.rho_bar.size:  # pressure-entropy: dA/dt with rho_bar = y / A^(1/g)
+            np.divide(self.y, np.maximum(e_state, 1e-300) ** (1.0 / self.gamma),
+                      out=self.rho_bar)
+            rho = self.rho_bar
+        end_step(half_dt, self.evolve_entropy, self.gamma, self.mass, rho,
                  self.du_thermo, self.du_visc, self.de_dt, self.du_dt, self.acc, self.gravity,
                  self.vel, self.e, self.active)
+
+    def _conductivity_switch(self, dt: float) -> None:
+        """Advance the per-particle alpha_u over dt (dt = 0: its steady value)."""
+        laplacian_u(self.pos, self.mass, self.rho, self.h, self.u_spec, self.active,
+                    self.offsets, self.neigh, self.kid, self.dim, self.box_lo, self.box_hi,
+                    self.periodic, self.lap_u)
+        update_alpha_u(float(dt), self._alpha_u, DECAY, self.lap_u, self.u_spec, self.h,
+                       self.vsig, self.active, self.alpha_u)
 
     def _timestep_and_health(self) -> str:
         self.dt, code = health_and_timestep(self.active, self.vsig, self.h, self.acc,
@@ -253,8 +276,11 @@ class SPHSimulation:
         status = self._density(self.e, self.vel)
         if status != OK:
             return status
+        rho_for_a = self.rho
+        if self.formulation.entropy_from_true_density and self._rho_true is not None:
+            rho_for_a = self._rho_true  # A = P / rho_true^g (pressure-entropy)
         evolved_from_internal_energy(self.evolve_entropy, self.gamma, self._u_initial,
-                                     self.rho, self.e)
+                                     rho_for_a, self.e)
         if self.formulation.resmooths_at_start:  # weights from A, not u: smooth again
             self._weights()
             status = self._density(self.e, self.vel)
@@ -262,8 +288,11 @@ class SPHSimulation:
                 return status
         else:  # the state variable changed from u to A (or stayed u)
             self._thermodynamics(self.e)
+        if self._switch:  # alpha_u at its steady value, v_sig ~ 2c before any force pass
+            self.vsig[:] = 2.0 * self.sound_speed
+            self._conductivity_switch(0.0)
         self._forces(self.vel)
-        self._end(0.0)
+        self._end(0.0, self.e)
         self._initialised = True
         return self._timestep_and_health()
 
@@ -289,7 +318,9 @@ class SPHSimulation:
         if status != OK:
             return status
         self._forces(self.v_pred)
-        self._end(0.5 * dt)
+        self._end(0.5 * dt, self.e_pred)
+        if self._switch:
+            self._conductivity_switch(dt)
         self.time += dt
         self.steps += 1
         return self._timestep_and_health()

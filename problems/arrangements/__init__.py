@@ -1,0 +1,1 @@
+"""Particle arrangements and their diagnostics (see the modules)."""

@@ -1,0 +1,75 @@
+"""The artificial-conductivity switch of Price (2008).
+
+With ``SchemeConfig(conductivity=True, conductivity_switch=True)`` every
+particle carries its own conductivity strength alpha_u,i in [0, alpha_u],
+evolved as
+
+    d alpha_u,i/dt = S_i - alpha_u,i / tau_i,
+    S_i   = h_i |lap u|_i / sqrt(u_i),
+    tau_i = h_i / (DECAY v_sig,i),
+
+(Price 2008, J. Comput. Phys. 227, 10040, sec. 4; alpha_min = 0), with the
+SPH Laplacian
+
+    lap u_i = 2 sum_j (m_j / rho_j) (u_i - u_j) (dW_ij(h_i)/dr) / r_ij
+
+and v_sig,i the particle's largest pair signal velocity of the force loop.
+The source is large only where u has a kink on the kernel scale (a contact
+that has not been smoothed yet); where u is smooth, alpha_u decays in a few
+sound-crossing times of h. Each step integrates this implicitly over dt
+(stable for any dt/tau) and clips to [0, alpha_u]. At initialisation alpha_u
+starts at its steady value min(alpha_u, S tau) for the initial state.
+
+The force loop uses the pair strength (alpha_u,i + alpha_u,j)/2, symmetric,
+so conduction still conserves energy exactly. With
+``conductivity_switch=False`` every particle keeps the constant alpha_u.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from solvers.sph.kernels import inverse_power, kernel_support, kernel_w_dw
+from solvers.sph.neighbours import separation
+
+DECAY = 0.1
+"""Decay constant C of tau = h / (C v_sig) (Price 2008; Morris & Monaghan 1997)."""
+
+
+@njit(parallel=True, cache=True)
+def laplacian_u(pos, mass, rho, h, u_spec, active, offsets, neigh, kid, dim, box_lo,
+                box_hi, periodic, lap) -> None:
+    """SPH Laplacian of u at every active particle (module notes); 0 elsewhere."""
+    box_len = box_hi - box_lo
+    support = kernel_support(kid)
+    for i in prange(pos.shape[0]):
+        acc = 0.0
+        if active[i]:
+            hinv = 1.0 / h[i]
+            g0 = inverse_power(hinv, dim) * hinv
+            rmax2 = (support * h[i]) ** 2
+            for k in range(offsets[i], offsets[i + 1]):
+                j = neigh[k]
+                r2 = separation(pos, i, pos, j, box_len, periodic)[3]
+                if r2 >= rmax2 or r2 == 0.0:
+                    continue
+                r = np.sqrt(r2)
+                _, dw = kernel_w_dw(kid, dim, r * hinv)
+                acc += mass[j] / rho[j] * (u_spec[i] - u_spec[j]) * dw * g0 / r
+        lap[i] = 2.0 * acc
+
+
+@njit(parallel=True, cache=True)
+def update_alpha_u(dt, alpha_max, decay, lap, u_spec, h, vsig, active, alpha_u) -> None:
+    """One implicit step of the switch over ``dt`` (dt = 0: the steady value)."""
+    for i in prange(alpha_u.shape[0]):
+        if not active[i]:
+            continue
+        source = h[i] * abs(lap[i]) / np.sqrt(max(u_spec[i], 1e-300))
+        rate = decay * vsig[i] / h[i]  # 1 / tau
+        if dt > 0.0:
+            a = (alpha_u[i] + dt * source) / (1.0 + dt * rate)
+        else:
+            a = source / rate if rate > 0.0 else alpha_max
+        alpha_u[i] = min(max(a, 0.0), alpha_max)
