@@ -164,7 +164,31 @@ def isotropy_ratio(cell, kind: str) -> float:
     return float(cell.max() / cell.min()) if cell.size > 1 else 1.0
 
 
+def lattice_density_error(kernel: str, eta: float, dim: int = 1) -> float:
+    """Relative error of the SPH density at a particle of a uniform cubic lattice.
+
+    The density sum rho(h) = sum_j m W(r_j, h) over a unit-spacing lattice
+    with h from the same rule as the runs, rho h^dim = m eta^dim (solved by
+    fixed-point iteration), minus 1. It is the lattice bias that floors the
+    L1 density error of a 1-d Riemann run at the kernel's resolution.
+    """
+    from solvers.sph.kernels import get_kernel, kernel_values
+
+    reach = int(np.ceil(get_kernel(kernel).support * eta * 1.5)) + 1
+    axes = [np.arange(-reach, reach + 1, dtype=float)] * dim
+    r = np.sqrt(sum(a ** 2 for a in np.meshgrid(*axes, indexing="ij"))).ravel()
+    h = float(eta)
+    for _ in range(200):
+        rho = float(np.sum(kernel_values(kernel, r, np.full_like(r, h), dim)[0]))
+        h_new = eta / rho ** (1.0 / dim)
+        if abs(h_new - h) < 1e-14 * h:
+            break
+        h = h_new
+    return rho - 1.0
+
+
 __all__ = [
+    "lattice_density_error",
     "LATTICE_KINDS", "validate_kind", "particles_per_cell", "layers_per_cell",
     "number_density", "mean_spacing", "lattice_positions", "periodic_lattice",
     "whole_cells", "isotropy_ratio",

@@ -36,6 +36,9 @@ TORO_FORMULATIONS = ("density-energy", "pressure-entropy")
 ELLIPTIC_CONVERGENCE_METHODS = ("multigrid", "cg", "dst")
 ELLIPTIC_WP_METHODS = ("jacobi", "gauss-seidel", "sor", "cg", "multigrid", "mg-cg", "dst",
                        "direct")
+SOD_KERNEL = "quintic"
+"""The kernel of the headline Sod convergence: M6 has no 1-d lattice bias at its default
+eta (M4 at 1.2 floors L1(rho) near 6e-4: see the M4 study beside it)."""
 # Resolution of the contact comparison at the quick and the full budget.
 CONTACT_RESOLUTION = (32, 64)
 
@@ -57,6 +60,7 @@ def default_studies(full: bool = False, contact: bool = True) -> tuple[list, lis
     """The default catalogue at the quick or the full budget, and skip notes."""
     from problems import all_problems
     from reports.contact import ContactStudy
+    from reports.contact.pairing import PairingStudy
     from solvers.elliptic.methods import METHODS
 
     level = 1 if full else 0
@@ -67,7 +71,13 @@ def default_studies(full: bool = False, contact: bool = True) -> tuple[list, lis
             notes.append(f"`{name}` is not in the catalogue: skipped.")
             continue
         forms = SPH_FORMULATIONS if (name == "sod" or full) else TORO_FORMULATIONS
-        studies.append(Study("sph", name, forms, res[level]))
+        kernel = SOD_KERNEL if name == "sod" else None
+        studies.append(Study("sph", name, forms, res[level], kernel=kernel,
+                             title=f"sod ({SOD_KERNEL})" if kernel else ""))
+        if name == "sod":  # the M4 floor, as a measured fact
+            studies.append(Study("sph", name, ("density-energy",), res[level],
+                                 kernel="cubic-spline",
+                                 title="sod (cubic-spline: the M4 lattice floor)"))
     wp_methods = tuple(m for m in ELLIPTIC_WP_METHODS if m in METHODS)
     missing = sorted(set(ELLIPTIC_WP_METHODS) - set(METHODS))
     if missing:
@@ -80,6 +90,7 @@ def default_studies(full: bool = False, contact: bool = True) -> tuple[list, lis
                              tuple(WP_TOLERANCES), "tolerance", f"{name} (tolerance sweep)"))
     if contact:
         studies.append(ContactStudy(resolution=CONTACT_RESOLUTION[level]))
+        studies.append(PairingStudy(full=full))
     return studies, notes
 
 

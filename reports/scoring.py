@@ -12,6 +12,12 @@ SPH (``run``, ``report``, ``converge``, ``work-precision``, ``contact``)
   (``problem.boundary_work``).
 * :func:`sph_profiles`: the scored particles' fields sorted by x (1-d), for
   profile plots.
+* :func:`wave_functionals`: from such a profile, the shock position (where P
+  crosses (P* + P_R)/2), the contact position (where rho crosses
+  (rho*_L + rho*_R)/2) and the post-shock plateau density (mean rho over the
+  middle third between contact and shock) of a Riemann problem with a right
+  shock -- functionals with finite limits, for Richardson extrapolation
+  and the GCI; ``{}`` for other wave patterns.
 
 Elliptic
 --------
@@ -116,3 +122,45 @@ def centre_value(grid, u) -> tuple[float, float] | None:
     else:
         return None
     return float(u[centre]), float(grid.exact[centre])
+
+
+def _crossing(x, f, level: float, near: float, half: float) -> float:
+    """Where f crosses ``level`` within ``half`` of ``near`` (the crossing nearest it)."""
+    sel = np.nonzero((x > near - half) & (x < near + half))[0]
+    if sel.size < 2:
+        return float("nan")
+    xs, d = x[sel], f[sel] - level
+    idx = np.nonzero(np.sign(d[:-1]) * np.sign(d[1:]) <= 0)[0]
+    if idx.size == 0:
+        return float("nan")
+    cand = [xs[i] + (xs[i + 1] - xs[i]) * d[i] / (d[i] - d[i + 1]) if d[i] != d[i + 1]
+            else xs[i] for i in idx]
+    return float(min(cand, key=lambda c: abs(c - near)))
+
+
+def wave_functionals(problem, arrays: dict, t: float) -> dict:
+    """``{name: (value, exact)}`` of the wave functionals (module notes)."""
+    from problems.riemann import RiemannProblem
+
+    if not isinstance(problem, RiemannProblem) or problem.dim != 1 \
+            or not {"x", "density", "pressure"} <= set(arrays):
+        return {}
+    solver = problem.exact_solver()
+    if solver.vacuum or solver.right_wave.kind != "shock" or not t > 0:
+        return {}
+    x = np.asarray(arrays["x"], dtype=float)
+    rho, p = np.asarray(arrays["density"], dtype=float), np.asarray(arrays["pressure"], float)
+    x_c = problem.x0 + solver.u_star * t
+    x_s = problem.x0 + solver.right_wave.speed * t
+    half = 0.5 * (x_s - x_c)
+    third = (x_s - x_c) / 3.0
+    plateau = (x > x_c + third) & (x < x_s - third)
+    return {
+        "shock position": (_crossing(x, p, 0.5 * (solver.p_star + solver.right[2]), x_s, half),
+                           x_s),
+        "contact position": (_crossing(x, rho, 0.5 * (solver.rho_star_left
+                                                      + solver.rho_star_right), x_c, half),
+                             x_c),
+        "plateau density": (float(np.mean(rho[plateau])) if plateau.any() else float("nan"),
+                            solver.rho_star_right),
+    }

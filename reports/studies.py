@@ -87,15 +87,16 @@ class Study:
         if self.kind == "sph":
             fields = FIELDS_BY_KIND["sph"]
             text.append(convergence_section(self.name, cases, fields, out, stem))
+            problem = get_problem(self.problem)
             text.append(gci_section(self.name, cases, {
                 "L1 density error": (lambda s: s["errors"]["density"]["L1"], 0.0),
-                "L1 pressure error": (lambda s: s["errors"]["pressure"]["L1"], 0.0)},
-                out, stem))
+                "L1 pressure error": (lambda s: s["errors"]["pressure"]["L1"], 0.0),
+                **_functionals(problem)}, out, stem))
             text.append(work_precision_section(
                 self.name, points_from_cases(cases, "density", "L1"), out, stem,
                 "L1 density error"))
-            problem = get_problem(self.problem)
             if problem.dim == 1 and problem.reference() is not None:
+                text.append(_lattice_note(self.kernel or "cubic-spline"))
                 text.append(profile_section(problem, cases, out, stem))
         elif self.purpose == "convergence":
             text.append(convergence_section(self.name, cases, ["u"], out, stem))
@@ -113,6 +114,39 @@ class Study:
                 self.name, points_from_cases(cases, "true_error_max", None), out, stem,
                 "max error vs exact discrete solution"))
         return "\n".join(text)
+
+
+def _lattice_note(kernel: str) -> str:
+    """The kernel's 1-d lattice density bias (a measured floor of L1(rho))."""
+    from problems.lattices import lattice_density_error
+    from solvers.sph.kernels import get_kernel
+
+    eta = get_kernel(kernel).default_eta
+    err = lattice_density_error(kernel, eta, 1)
+    return (f"Lattice bias of `{kernel}` at eta {eta:g} (the kernel used here): the SPH "
+            f"density of a uniform 1-d lattice is off by {err:+.2e} relative. Every "
+            "equal-mass plateau carries that error, so L1(rho) stops falling near it "
+            "and the observed order drops at the finest resolutions"
+            + (" (the M4 floor)." if abs(err) > 1e-4 else "; it is far below the errors "
+               "here.") + "\n")
+
+
+def _functionals(problem) -> dict:
+    """GCI quantities of the wave functionals of a 1-d Riemann problem (``{}`` otherwise).
+
+    Each is computed from a case's stored profile at the time it reached; its
+    exact limit is the exact solution's at that time.
+    """
+    from reports.scoring import wave_functionals
+
+    probe = {"x": [0.0], "density": [1.0], "pressure": [1.0]}
+    names = list(wave_functionals(problem, probe, 1.0)) if problem.dim == 1 else []
+
+    def pick(name, i):
+        return lambda s: wave_functionals(problem, s["arrays"], s["record"].get(
+            "time_reached", 0.0)).get(name, (None, None))[i]
+
+    return {name: (pick(name, 0), pick(name, 1)) for name in names}
 
 
 def studies_from_specs(specs) -> list[Study]:

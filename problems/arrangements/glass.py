@@ -84,7 +84,7 @@ def density_noise(rho, target) -> float:
 def relax(particles: ParticleSet, target_density: Callable[[np.ndarray], np.ndarray],
           scheme: SchemeConfig, noise_tolerance: float = NOISE_TOLERANCE,
           max_steps: int = MAX_STEPS, damping: float = DAMPING,
-          check_every: int = CHECK_EVERY) -> Relaxed:
+          check_every: int = CHECK_EVERY, until=None) -> Relaxed:
     """Relax the live particles towards ``target_density`` (module notes).
 
     Parameters
@@ -99,6 +99,8 @@ def relax(particles: ParticleSet, target_density: Callable[[np.ndarray], np.ndar
         formulation is replaced by density-energy without viscosity.
     noise_tolerance, max_steps, damping, check_every
         See module notes.
+    until : callable or None
+        ``until(positions) -> bool``, checked with the noise: stop early when True.
 
     Returns
     -------
@@ -126,7 +128,8 @@ def relax(particles: ParticleSet, target_density: Callable[[np.ndarray], np.ndar
         pos = sim.positions()
         noise = density_noise(sim.rho[live], target_density(pos[live]))
         history.append(noise)
-        if noise < noise_tolerance or sim.steps >= max_steps:
+        if noise < noise_tolerance or sim.steps >= max_steps or (
+                until is not None and until(pos)):
             break
         for _ in range(check_every):
             sim.e[live] = energy(sim.positions()[live])

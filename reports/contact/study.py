@@ -222,6 +222,10 @@ def run_contact_case(spec: CaseSpec) -> dict:
 
     if spec.method in LATTICE_METHODS:
         return run_lattice_case(spec)
+    if spec.problem == "pairing":
+        from reports.contact.pairing import run_pairing_case
+
+        return run_pairing_case(spec)
     if spec.method not in VARIANTS:
         raise ValueError(f"unknown variant {spec.method!r}; known: {', '.join(VARIANTS)}")
     problem = get_problem(spec.problem)

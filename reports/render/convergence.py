@@ -26,6 +26,15 @@ Definitions (``h1 < h2 < h3``, values ``f1, f2, f3``, ``r21 = h2/h1``,
     asymptotic_ratio = gci_coarse / (r21^p gci_fine)   # ~1 in the asymptotic range
 
 All GCIs are fractions (0.01 = 1 %).
+
+A GCI row is only trustworthy in the asymptotic range. :func:`gci_table`
+says "not asymptotic" (column ``asymptotic``) when the asymptotic ratio lies
+outside ``ASYMPTOTIC_RATIO`` = [0.9, 1.1], or, for a quantity with a known
+limit, when the extrapolated value is farther from it than
+``EXTRAPOLATION_GAIN`` times the finest value's error (Richardson did not
+remove at least half of the error). Example: the report's L1 errors of Sod
+have the exact limit 0, yet three resolutions extrapolate them to
+0.0007-0.001 with asymptotic ratios 0.57-0.62: not asymptotic.
 """
 
 from __future__ import annotations
@@ -37,6 +46,10 @@ from dataclasses import dataclass, field
 
 GCI_SAFETY_FACTOR = 1.25
 """Roache's safety factor for a three-grid study."""
+ASYMPTOTIC_RATIO = (0.9, 1.1)
+"""Asymptotic ratios inside this interval count as the asymptotic range."""
+EXTRAPOLATION_GAIN = 0.5
+"""With a known limit: |extrapolated - exact| <= this * |f1 - exact| to count as asymptotic."""
 
 _MAX_ITER = 200
 _ORDER_TOL = 1e-12
@@ -256,15 +269,32 @@ def convergence_table(series, fields, norms=("L1", "L2", "Linf"), caption="") ->
     return Table(columns, rows + [fit], caption, formats)
 
 
+def asymptotic_verdict(g: GCIResult, f1: float, exact: float | None) -> str:
+    """"asymptotic", or "not asymptotic (<why>)" (module notes)."""
+    lo, hi = ASYMPTOTIC_RATIO
+    why = []
+    r = g.asymptotic_ratio
+    if not (math.isfinite(r) and lo <= r <= hi):
+        why.append(f"ratio {r:.3g} outside [{lo:g}, {hi:g}]")
+    if exact is not None and math.isfinite(g.extrapolated):
+        err_fine, err_ext = abs(f1 - exact), abs(g.extrapolated - exact)
+        if err_ext > EXTRAPOLATION_GAIN * err_fine:
+            why.append(f"extrapolation {g.extrapolated:.3g} vs limit {exact:.3g}")
+    return "asymptotic" if not why else "not asymptotic (" + "; ".join(why) + ")"
+
+
 def gci_table(series, quantities, caption="") -> Table:
     """GCI of each quantity over the three finest entries of ``series``.
 
     ``quantities`` maps a label to ``(getter, exact)``: ``getter(entry)``
-    returns the value on one grid, ``exact`` is the known limit or None.
+    returns the value on one grid, ``exact`` is the known limit or None
+    (``exact`` may also be a callable of the finest entry, for a limit that
+    depends on the case, e.g. the time it reached). The ``asymptotic``
+    column is :func:`asymptotic_verdict`.
     """
     fine = sorted(series, key=lambda s: s["h"])[:3]
     columns = ["quantity", "N (fine→coarse)", "f1", "f2", "f3", "p", "extrapolated",
-               "exact", "GCI fine", "GCI coarse", "asym. ratio", "convergence"]
+               "exact", "GCI fine", "GCI coarse", "asym. ratio", "convergence", "asymptotic"]
     formats = {"f1": ".8g", "f2": ".8g", "f3": ".8g", "p": ".3f", "extrapolated": ".8g",
                "exact": ".8g", "GCI fine": ".3e", "GCI coarse": ".3e", "asym. ratio": ".3f"}
     rows = []
@@ -272,6 +302,8 @@ def gci_table(series, quantities, caption="") -> Table:
         return Table(columns, rows, caption, formats)
     hs = [s["h"] for s in fine]
     for label, (getter, exact) in quantities.items():
+        if callable(exact):
+            exact = exact(fine[0])
         vals = [getter(s) for s in fine]
         row = {"quantity": label, "N (fine→coarse)": ", ".join(str(s["resolution"]) for s in fine),
                "f1": vals[0], "f2": vals[1], "f3": vals[2], "exact": exact}
@@ -281,6 +313,7 @@ def gci_table(series, quantities, caption="") -> Table:
             g = gci(hs, vals)
             row.update({"p": g.order, "extrapolated": g.extrapolated, "GCI fine": g.gci_fine,
                         "GCI coarse": g.gci_coarse, "asym. ratio": g.asymptotic_ratio,
-                        "convergence": g.convergence})
+                        "convergence": g.convergence,
+                        "asymptotic": asymptotic_verdict(g, vals[0], exact)})
         rows.append(row)
     return Table(columns, rows, caption, formats)

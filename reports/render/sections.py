@@ -49,7 +49,8 @@ def _links(paths: dict, out: Path) -> str:
 def _entry(case) -> dict:
     rec = case.record
     return {"resolution": case.config["resolution"], "h": rec.get("h"),
-            "errors": rec.get("errors", {}), "record": rec, "config": case.config}
+            "errors": rec.get("errors", {}), "record": rec, "config": case.config,
+            "arrays": case.arrays}
 
 
 def group_series(cases) -> dict:
