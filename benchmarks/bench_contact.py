@@ -19,14 +19,14 @@ import numba
 import pytest
 
 from problems import get_problem
-from reports.contact import KERNEL, VARIANTS
+from reports.contact import DEFAULT_ETA, KERNEL, VARIANTS
 from reports.runners.sph import build_simulation, scheme_for, warm_up
 
 
 def _kh_sim(variant: str, resolution: int):
     p = get_problem("kelvin-helmholtz")
     formulation, overrides = VARIANTS[variant]
-    scheme = scheme_for(p, formulation, KERNEL, **overrides)
+    scheme = scheme_for(p, formulation, KERNEL, eta=DEFAULT_ETA, **overrides)
     warm_up(scheme, 2, p.gamma)
     sim = build_simulation(p, p.initial_state(resolution), scheme)
     assert sim.initialise() == "ok"

@@ -13,9 +13,15 @@ zeroth-order SPH error of a uniform pressure on a disordered arrangement,
 which pushes the particles towards a locally regular (glass-like)
 arrangement. Boundary (frozen) particles stay where they are.
 
-The noise is the scatter of r_i = rho_i / rho_t(x_i) over the live
-particles about its mean, ``std(r) / mean(r)``: a uniform offset (the kernel's
-own lattice bias) is not noise. The relaxation stops when the noise is
+The noise is the scatter of r_i = rho_i / rho_t(x_i) about its mean,
+``std(r) / mean(r)`` (a uniform offset, the kernel's own lattice bias, is not
+noise), over the live particles where the target is uniform on the kernel
+scale: rho_t(x_i +- R_i e_a) within ``UNIFORM_TOLERANCE`` of rho_t(x_i) along
+every axis, R_i the particle's kernel support. Where the target varies
+within a kernel support (the KH interfaces are 0.025 wide, narrower than h
+at N = 64) the SPH density is a smoothed version of it and cannot follow it
+to 1e-3; the noise over all live particles is reported beside
+(``noise_all``). The relaxation stops when the noise is
 below ``noise_tolerance`` (checked every ``check_every`` steps) or after
 ``max_steps`` steps; the result says which.
 
@@ -38,6 +44,8 @@ from solvers.sph.state import ParticleSet
 
 NOISE_TOLERANCE = 1e-3
 """Relaxation target: density noise std(r)/mean(r) below this."""
+UNIFORM_TOLERANCE = 1e-3
+"""The target counts as uniform on the kernel scale where it varies less than this."""
 GAMMA = 5.0 / 3.0
 """Adiabatic index of the relaxation run (it only sets the sound speed)."""
 PRESSURE = 1.0
@@ -57,7 +65,10 @@ class Relaxed:
     positions : ndarray (N, dim)
         Final positions (boundary particles unchanged).
     noise : float
-        Final density noise std(r)/mean(r) over the live particles.
+        Final density noise std(r)/mean(r) where the target is uniform on the
+        kernel scale (module notes).
+    noise_all : float
+        The same over every live particle.
     steps : int
     converged : bool
         Whether ``noise < noise_tolerance``.
@@ -69,6 +80,7 @@ class Relaxed:
 
     positions: np.ndarray
     noise: float
+    noise_all: float
     steps: int
     converged: bool
     status: str
@@ -79,6 +91,18 @@ def density_noise(rho, target) -> float:
     """std(r)/mean(r) of r = rho/target (see module notes)."""
     r = np.asarray(rho, dtype=float) / np.asarray(target, dtype=float)
     return float(np.std(r) / np.mean(r))
+
+
+def _uniform(target_density, pos, reach) -> np.ndarray:
+    """Where the target varies by less than UNIFORM_TOLERANCE within ``reach``."""
+    base = np.asarray(target_density(pos), dtype=float)
+    ok = np.ones(len(pos), dtype=bool)
+    for a in range(pos.shape[1]):
+        for sign in (1.0, -1.0):
+            moved = pos.copy()
+            moved[:, a] += sign * reach
+            ok &= np.abs(np.asarray(target_density(moved)) / base - 1.0) < UNIFORM_TOLERANCE
+    return ok
 
 
 def relax(particles: ParticleSet, target_density: Callable[[np.ndarray], np.ndarray],
@@ -124,9 +148,19 @@ def relax(particles: ParticleSet, target_density: Callable[[np.ndarray], np.ndar
     status = sim.initialise()
     history = []
     keep = 1.0 - damping
+    support = quiet.kernel_spec.support
+
+    def noises() -> tuple[float, float]:
+        pos = sim.positions()[live]
+        target = target_density(pos)
+        flat = _uniform(target_density, pos, support * sim.h[live])
+        rho = sim.rho[live]
+        every = density_noise(rho, target)
+        return (density_noise(rho[flat], target[flat]) if flat.sum() > 1 else every), every
+
     while status == OK:
         pos = sim.positions()
-        noise = density_noise(sim.rho[live], target_density(pos[live]))
+        noise = noises()[0]
         history.append(noise)
         if noise < noise_tolerance or sim.steps >= max_steps or (
                 until is not None and until(pos)):
@@ -139,8 +173,8 @@ def relax(particles: ParticleSet, target_density: Callable[[np.ndarray], np.ndar
                 break
     if status == OK:
         status = sim.finalise()
-    final = density_noise(sim.rho[live], target_density(sim.positions()[live]))
-    return Relaxed(sim.positions()[:, :dim].copy(), final, int(sim.steps),
+    final, every = noises()
+    return Relaxed(sim.positions()[:, :dim].copy(), final, every, int(sim.steps),
                    bool(status == OK and final < noise_tolerance), status,
                    np.array(history + [final]))
 

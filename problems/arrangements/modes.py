@@ -26,7 +26,9 @@ exactly in equilibrium and the second-order response. omega^2 > 0: the
 arrangement pushes the mode back (a stiff lattice); omega^2 < 0: it
 amplifies it (the arrangement is unstable, e.g. the pairing regime).
 With ``polarisation`` equal to the wave axis the same test measures a
-longitudinal (sound) mode, whose continuum value is c^2 k^2.
+longitudinal (sound) mode. The test holds each particle's u fixed, so its
+continuum value is the isothermal c_T^2 k^2, c_T^2 = (gamma - 1) u = P / rho
+(not the adiabatic gamma P / rho).
 """
 
 from __future__ import annotations

@@ -14,7 +14,8 @@ For a kernel, an eta and a dimension (Dehnen & Aly 2012, sec. 3-4):
   ``PAIRED_BELOW`` is the line the map draws);
 * the static mode test (:func:`problems.arrangements.modes.mode_omega2`) on
   the *unjittered* lattice, for the longest wave of the box, gives the
-  lattice's restoring omega^2 in units of (c k)^2: transverse (k along x,
+  lattice's restoring omega^2 in units of (c_T k)^2 (c_T^2 = P/rho, the
+  static test's isothermal sound speed): transverse (k along x,
   displacement along y) in 2-d and 3-d, where the continuum value is 0;
   longitudinal in 1-d, where it is 1. omega^2 < 0: the lattice amplifies
   the mode.
@@ -109,7 +110,7 @@ def pairing_cell(kernel: str, eta: float, dim: int, cells: int | None = None,
                    until=lambda pos: closest(pos) < PAIRED_BELOW)
     d = closest(result.positions)
     k = 2.0 * math.pi / cells
-    c2 = GAMMA * (GAMMA - 1.0) * float(lattice.internal_energy[0])  # rho = 1
+    c2 = (GAMMA - 1.0) * float(lattice.internal_energy[0])  # c_T^2 = P / rho, rho = 1
     pol = 0 if dim == 1 else 1
     w2 = mode_omega2(lattice, scheme, GAMMA, k, axis=0, polarisation=pol) / (c2 * k * k)
     return PairingResult(kernel, float(eta), dim, cells, float(d), bool(d < PAIRED_BELOW),

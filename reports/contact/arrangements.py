@@ -85,8 +85,8 @@ def glass_positions(problem, resolution: int, scheme, cache_dir=None) -> tuple:
     start, target = problem.relaxation_start(resolution, seed=RELAX_SEED)
     result = relax(start, target, scheme)
     info = {"arrangement": "glass", "key": key, "noise": result.noise,
-            "relax_steps": result.steps, "converged": result.converged,
-            "relax_status": result.status}
+            "noise_all": result.noise_all, "relax_steps": result.steps,
+            "converged": result.converged, "relax_status": result.status}
     if path is not None:
         from reports.store.atomic import atomic_h5
 

@@ -59,11 +59,12 @@ def lattice_text(study, lattice: dict, out, heading: str) -> list[str]:
             f"* Static transverse mode (k = 4 pi, displacement along y, N = "
             f"{null.config['resolution']}): omega^2_lattice = {s['omega2']:.4g} on the "
             f"uniform fluid's arrangement (|omega^2| {'<=' if abs(s['omega2']) <= bound else '>'}"
-            f" {OMEGA2_FRACTION:g} sigma^2_KH = {bound:.3g}); on the KH scene's own "
-            f"arrangement, weighted as the KH mode diagnostic, omega^2 = "
-            f"{s['omega2_kh_scene']:.4g} (the rows where the particles per row change "
-            f"across the interfaces are stiffer). sigma^2_KH = {s['sigma2_kh']:.4g}, "
-            f"sigma^2_RT = {s['sigma2_rt']:.4g}.",
+            f" {OMEGA2_FRACTION:g} sigma^2_KH = {bound:.3g}). On the KH scene's own "
+            f"arrangement at rest, weighted as the KH mode diagnostic: omega^2 = "
+            f"{s['omega2_kh_scene']:.4g} with density-energy (the spurious surface "
+            "tension of its density-smoothed contacts) and "
+            f"{s.get('omega2_kh_scene_pressure', math.nan):.4g} with pressure-energy. "
+            f"sigma^2_KH = {s['sigma2_kh']:.4g}, sigma^2_RT = {s['sigma2_rt']:.4g}.",
             f"* Null test (uniform fluid at rest with the KH seed, density-energy, to t = "
             f"{null.record.get('time_reached', math.nan):g}, status "
             f"`{null.record.get('status')}`): the largest |M(t)/M(0) - 1| is "

@@ -8,10 +8,13 @@ the study runs, in the ``null-test`` case
   (:func:`problems.arrangements.modes.mode_omega2`), k = 4 pi, displacement
   along y: ``omega2`` on the null test's arrangement (the uniform fluid: the
   issue's definition, resolution-independent on the rows), and
-  ``omega2_kh_scene`` on the KH scene's own arrangement projected with the
-  KH mode diagnostic's weights exp(-k |y - y_I|) (what the KH mode feels,
-  including the rows where the particle count per row changes across the
-  interfaces). The criterion for the default configuration is
+  ``omega2_kh_scene`` on the KH scene's own arrangement (at rest) projected
+  with the KH mode diagnostic's weights exp(-k |y - y_I|): what the KH mode
+  feels at the interfaces. With density-energy it includes the spurious
+  surface tension of a density-smoothed contact (a relaxed glass gives the
+  same: 3.54 against 3.56 for the rows, wendland-c6 at eta 2.4, N = 32), so
+  it is also measured with pressure-energy (``omega2_kh_scene_pressure``),
+  whose smooth pressure has none of it. The criterion for the default configuration is
   |omega2| <= OMEGA2_FRACTION sigma^2_KH (``sigma2_kh``, ``sigma2_rt`` are the
   squared compressible linear rates).
 * **the null test**: ``kelvin-helmholtz-null`` (the KH seed in a uniform
@@ -64,7 +67,7 @@ def squared_rates() -> dict:
 
 def static_omega2(kernel: str, eta: float | None, resolution: int,
                   arrangement: str = "lattice") -> dict:
-    """omega2 (null arrangement) and omega2_kh_scene (KH arrangement, KH weights)."""
+    """omega2 (null arrangement), omega2_kh_scene(_pressure) (KH arrangement, KH weights)."""
     from problems import get_problem
     from problems.arrangements.modes import mode_omega2
     from reports.contact.arrangements import scene_particles
@@ -75,9 +78,13 @@ def static_omega2(kernel: str, eta: float | None, resolution: int,
     scheme = scheme_for(null, "density-energy", kernel, **overrides)
     ps_null, _ = scene_particles(null, resolution, scheme, arrangement)
     ps_kh, _ = scene_particles(kh, resolution, scheme, arrangement)
+    weights = kh_mode_weights(kh, ps_kh.positions)
+    pressure = scheme_for(kh, "pressure-energy", kernel, **overrides)
     return {"omega2": mode_omega2(ps_null, scheme, null.gamma, null.wavenumber),
             "omega2_kh_scene": mode_omega2(ps_kh, scheme, kh.gamma, kh.wavenumber,
-                                           weights=kh_mode_weights(kh, ps_kh.positions))}
+                                           weights=weights),
+            "omega2_kh_scene_pressure": mode_omega2(ps_kh, pressure, kh.gamma,
+                                                    kh.wavenumber, weights=weights)}
 
 
 def omega2_scan(resolution: int = SCAN_RESOLUTION) -> list[dict]:

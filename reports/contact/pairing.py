@@ -31,6 +31,7 @@ class PairingStudy:
 
     kind = "pairing"  # its cases are contact-kind cases (problem "pairing")
     purpose = "pairing"
+    problem = "pairing"
 
     @property
     def name(self) -> str:
@@ -78,9 +79,9 @@ class PairingStudy:
                 "200 damped SPH steps at uniform pressure and reports the smallest pair "
                 "distance over the mean spacing (below 0.5: **paired**), and the static "
                 "mode test's omega^2 of the unjittered lattice for the box's longest wave, "
-                "in units of (c k)^2 (transverse in 2-d/3-d, continuum 0; longitudinal in "
-                "1-d, continuum 1). Expectation (Dehnen & Aly 2012): B-splines pair beyond "
-                "some eta, Wendland kernels never.", ""]
+                "in units of (c_T k)^2 with c_T^2 = P/rho (transverse in 2-d/3-d, "
+                "continuum 0; longitudinal in 1-d, continuum 1). Expectation (Dehnen & Aly "
+                "2012): B-splines pair beyond some eta, Wendland kernels never.", ""]
         paired = sorted({(r["kernel"], r["dim"]) for r in rows if r.get("paired")})
         first = {}
         for r in sorted((r for r in rows if r.get("paired")), key=lambda r: r["eta"]):

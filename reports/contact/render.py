@@ -13,6 +13,7 @@ relative to ``out``.
 
 from __future__ import annotations
 
+import functools
 import math
 from pathlib import Path
 
@@ -87,14 +88,20 @@ def linear_theory(scenes) -> dict:
     """Linear-theory rates of the unstable scenes (compressible, incompressible, sharp)."""
     out = {}
     for scene in scenes:
-        problem = get_problem(scene)
-        g = problem.linear_growth()
-        if g is None:  # a stable scene
-            continue
-        out[scene] = {"rate": g.rate, "cells": g.n, "method": g.method,
-                      "incompressible_rate": problem.linear_growth(compressible=False).rate,
-                      "sharp_rate": problem.sharp_rate()}
+        theory = _theory(get_problem(scene))
+        if theory is not None:  # None: a stable scene
+            out[scene] = theory
     return out
+
+
+@functools.cache
+def _theory(problem) -> dict | None:
+    g = problem.linear_growth()
+    if g is None:
+        return None
+    return {"rate": g.rate, "cells": g.n, "method": g.method,
+            "incompressible_rate": problem.linear_growth(compressible=False).rate,
+            "sharp_rate": problem.sharp_rate()}
 
 
 def _cell(value):

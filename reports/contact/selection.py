@@ -29,18 +29,18 @@ RULE = ("the cheapest (fewest neighbours) kernel and eta of the scan with |omega
         f"<= {OMEGA2_FRACTION:g} sigma^2_KH whose null test stays within "
         f"{NULL_MARGIN:g} of its tolerance")
 NULL_TESTS = {
-    # (kernel, eta): (N, max |M/M0 - 1| over t <= 2); density-energy, rows, t_end 2.
-    # Measured 2026-12-16 on the shared 2-core machine (results do not depend on load).
-    ("cubic-spline", 1.2): (32, 0.99),  # |cos 2.43 t|: the amplitude passes through 0
+    # (kernel, eta): (N, max |M/M0 - 1| over t <= 2, sampled every 0.1); density-energy,
+    # rows, t_end 2. Measured 2026-12-16 (the deviations do not depend on the load).
+    ("cubic-spline", 1.2): (32, 0.89),  # |cos 2.43 t|: the amplitude nearly vanishes
     ("quartic", 1.2): (32, 1.39),       # grows: omega^2 < 0
     ("quartic", 1.8): (32, 0.33),
     ("quintic", 1.6): (32, 0.54),
-    ("quintic", 1.8): (32, 0.02),
+    ("quintic", 1.8): (64, 0.03),
     ("quintic", 2.0): (32, 0.09),
     ("wendland-c4", 2.0): (32, 0.26),
-    ("wendland-c4", 2.2): (32, 0.08),
+    ("wendland-c4", 2.2): (64, 0.06),
     ("wendland-c6", 2.0): (32, 0.40),
-    ("wendland-c6", 2.2): (32, 0.12),
+    ("wendland-c6", 2.2): (64, 0.11),
     ("wendland-c6", 2.4): (64, 0.05),
     ("wendland-c6", 2.6): (32, 0.05),
 }

@@ -122,6 +122,8 @@ class ContactStudy:
         End-time overrides (e.g. short test runs).
     lattice : bool
         Run the lattice diagnostics (null test, omega^2 scan).
+    scan_resolution : int
+        N of the omega^2 scan.
     """
 
     resolution: int = DEFAULT_RESOLUTION
@@ -133,6 +135,7 @@ class ContactStudy:
     arrangement: str = DEFAULT_ARRANGEMENT
     t_end: tuple = field(default=())
     lattice: bool = True
+    scan_resolution: int = SCAN_RESOLUTION
 
     kind = "contact"
     purpose = "contact"
@@ -193,7 +196,7 @@ class ContactStudy:
             out.append(CaseSpec("contact", NULL_SCENE, "null-test", self.resolution,
                                 kernel=self.kernel, t_end=overrides.get(NULL_SCENE),
                                 eta=self.eta, arrangement=self.arrangement))
-            out.append(CaseSpec("contact", NULL_SCENE, "omega2-scan", SCAN_RESOLUTION,
+            out.append(CaseSpec("contact", NULL_SCENE, "omega2-scan", self.scan_resolution,
                                 kernel="all"))
         return out
 

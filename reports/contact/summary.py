@@ -4,7 +4,7 @@ Schema::
 
     {"resolution", "kernel", "eta", "arrangement",
      "lattice": {"omega2", "sigma2_kh", "sigma2_rt", "null_test_max_deviation",
-                 "omega2_kh_scene", "null_test"},
+                 "omega2_kh_scene", "omega2_kh_scene_pressure", "null_test"},
      "variants": {VARIANT: {SCENE: {"status", <metric>: value, ..., "wall_seconds"}}}}
 
 The metrics of each scene are the rows of the Markdown table, under the
@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 
 LATTICE_KEYS = ("omega2", "sigma2_kh", "sigma2_rt", "null_test_max_deviation",
-                "omega2_kh_scene", "null_test")
+                "omega2_kh_scene", "omega2_kh_scene_pressure", "null_test")
 
 
 def _clean(value):

@@ -35,7 +35,9 @@ import numpy as np
 
 KINDS = ("sph", "elliptic", "contact")
 SOURCE_PATHS = ("solvers", "problems", "reference", "reports/runners", "reports/scoring.py",
-                "reports/store/cases.py", "reports/contact/study.py")
+                "reports/store/cases.py", "reports/contact/study.py",
+                "reports/contact/arrangements.py", "reports/contact/lattice.py",
+                "reports/contact/pairing.py")
 """Everything whose change can change a stored result (folders are read recursively)."""
 
 

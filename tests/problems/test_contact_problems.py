@@ -143,3 +143,58 @@ def test_bad_resolution_raises(name, bad):
 def test_unknown_option_raises():
     with pytest.raises(ValueError, match="unknown option"):
         get_problem("kelvin-helmholtz").with_options(colour="red")
+
+
+def test_rt_seed_is_divergence_free_and_a_growing_mode():
+    """div v = 0 (central differences of the analytic field, to truncation error) and the
+    displacement is v / sigma, so that both start in the growing mode's ratio."""
+    from problems.contact.seeded import linear_rate
+
+    p = get_problem("rayleigh-taylor")
+    eps = 1e-6
+    x, y = np.meshgrid(np.linspace(0.01, 0.49, 37), np.linspace(0.05, 0.95, 61))
+    pts = np.column_stack((x.ravel(), y.ravel()))
+    dx, dy = np.array([eps, 0.0]), np.array([0.0, eps])
+    div = ((p.seed_field(pts + dx)[0][:, 0] - p.seed_field(pts - dx)[0][:, 0])
+           + (p.seed_field(pts + dy)[0][:, 1] - p.seed_field(pts - dy)[0][:, 1])) / (2 * eps)
+    vel, xi = p.seed_field(pts)
+    scale = p.wavenumber * np.abs(vel).max()
+    assert np.max(np.abs(div)) < 1e-6 * scale
+    assert np.allclose(xi * linear_rate(p), vel, rtol=1e-12)
+    assert vel[:, 1].max() == pytest.approx(p.seed_amplitude, rel=0.02)
+    # the old seed's compressive part is gone: v_x is not zero
+    assert np.abs(vel[:, 0]).max() > 0.1 * p.seed_amplitude
+
+
+def test_rt_scenes_inviscid_and_viscous():
+    assert "viscosity" not in get_problem("rayleigh-taylor").requires
+    assert "viscosity" in get_problem("rayleigh-taylor-viscous").requires
+    assert scheme_for(get_problem("rayleigh-taylor"), "pressure-energy",
+                      "cubic-spline").viscosity is False
+
+
+def test_null_test_is_an_exact_steady_state_and_scores_its_deviation():
+    p = get_problem("kelvin-helmholtz-null")
+    ps = p.initial_state(16)
+    assert np.all(ps.density == 1.0) and np.all(ps.velocities[:, 0] == 0.0)
+    ref = p.reference()(ps.positions, 1.0)
+    assert np.all(ref.density == 1.0) and np.all(ref.pressure == p.pressure)
+    assert p.linear_growth() is None
+    t = np.linspace(0, 2, 41)
+    ok = p.probe_scores(t, {"amplitude": 0.01 * (1 - 0.05 * t / 2)}, {}, "x", 16, True)
+    assert ok["null_test"] == "pass" and ok["null_test_max_deviation"] == pytest.approx(0.05)
+    bad = p.probe_scores(t, {"amplitude": 0.01 * np.abs(np.cos(2.43 * t))}, {}, "x", 16, True)
+    assert bad["null_test"] == "fail" and bad["null_test_max_deviation"] > 0.9
+    with pytest.raises(ValueError, match="uniform fluid at rest"):
+        p.with_options(profile=get_problem("kelvin-helmholtz").profile)
+
+
+def test_scenes_take_given_positions_of_the_right_shape():
+    kh = get_problem("kelvin-helmholtz")
+    rows = kh.initial_state(16)
+    again = kh.initial_state(16, positions=rows.positions)
+    assert np.array_equal(again.positions, rows.positions)
+    with pytest.raises(ValueError, match="shape"):
+        kh.initial_state(16, positions=rows.positions[:-1])
+    with pytest.raises(ValueError, match="glass"):
+        get_problem("sod").relaxation_start(16)

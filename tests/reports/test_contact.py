@@ -6,9 +6,13 @@ import numpy as np
 import pytest
 
 from problems.diagnostics import (
+    GROWTH,
+    NO_GROWTH,
     density_grid,
     fit_growth_rate,
+    growth_fit,
     mode_amplitude,
+    mode_projection,
     pressure_blip,
     self_convergence,
     threshold_shape,
@@ -27,6 +31,47 @@ def test_growth_fit_recovers_an_exponential():
     fit = fit_growth_rate(t, a, (0.2, 0.9))
     assert fit["rate"] == pytest.approx(2.5, rel=1e-10)
     assert math.isnan(fit_growth_rate(t, a, (5.0, 6.0))["rate"])
+
+
+def test_growth_fit_takes_the_rising_window_after_the_transient():
+    t = np.round(np.arange(0, 2.0001, 0.05), 10)
+    # a transient falling to 0.6 of the seed by t = 0.4, then growth at rate 2.5
+    a = np.where(t < 0.4, 0.01 * (1.0 - t), 0.006 * np.exp(2.5 * (t - 0.4)))
+    fit = growth_fit(t, a, t_start=0.3, linear_limit=0.1)
+    assert fit["status"] == GROWTH
+    assert fit["rate"] == pytest.approx(2.5, rel=1e-9)
+    lo, hi = fit["window"]
+    assert lo == pytest.approx(0.4) and a[t <= hi + 1e-12].max() < 0.1  # before saturation
+
+
+def test_growth_fit_is_not_fooled_by_a_lattice_oscillation():
+    """0.01 |cos 2.43 t| (the cubic-spline lattice of issue 9) rises from its zeros by any
+    factor, but never from above half the seed: no growth."""
+    t = np.round(np.arange(0, 2.0001, 0.05), 10)
+    a = 0.01 * np.abs(np.cos(2.43 * t))
+    fit = growth_fit(t, a, t_start=0.2, linear_limit=0.1)
+    assert fit["status"] == NO_GROWTH and math.isnan(fit["rate"])
+    assert fit_growth_rate(t, a, (0.7, 1.25))["rate"] > 2.0  # a plain window fit is fooled
+
+
+def test_growth_below_a_factor_e_is_no_growth():
+    t = np.round(np.arange(0, 2.0001, 0.05), 10)
+    slow = 0.01 * np.exp(0.4 * t)  # a factor e^0.68 over [0.3, 2]
+    fit = growth_fit(t, slow, t_start=0.3, linear_limit=0.1)
+    assert fit["status"] == NO_GROWTH and "< e" in fit["reason"]
+    assert math.isnan(fit["rate"]) and fit["window"] == [0.3, 2.0]
+
+
+def test_signed_projection_changes_sign_with_the_phase():
+    n = 64
+    x, y = np.meshgrid((np.arange(n) + 0.5) / n, (np.arange(n) + 0.5) / n, indexing="ij")
+    pos = np.column_stack((x.ravel(), y.ravel()))
+    vol = np.full(n * n, 1.0 / n**2)
+    for sign in (1.0, -1.0):
+        vy = sign * 0.02 * np.cos(4 * np.pi * pos[:, 0])
+        assert mode_projection(pos, vy, vol, 4 * np.pi, (0.5,), None) == pytest.approx(
+            sign * 0.02, rel=1e-10)
+        assert mode_amplitude(pos, vy, vol, 4 * np.pi, (0.5,), None) == pytest.approx(0.02)
 
 
 def test_self_convergence_order_of_synthetic_curves():
@@ -86,32 +131,56 @@ def test_a_case_that_raises_is_a_named_error():
     assert "no-such-variant" in out["record"]["status"]
 
 
-SHORT = (("kelvin-helmholtz", 0.1), ("rayleigh-taylor", 0.2), ("square", 0.1),
-         ("square-moving", 0.1), ("sod", 0.05))
+SHORT = (("kelvin-helmholtz", 0.1), ("rayleigh-taylor", 0.2), ("rayleigh-taylor-viscous", 0.2),
+         ("square", 0.1), ("square-moving", 0.1), ("sod", 0.05), ("kelvin-helmholtz-null", 0.1))
+SMALL = {"resolution": 12, "kernel": "cubic-spline", "eta": 1.2, "scan_resolution": 16}
+"""A configuration whose support fits every box at N = 12 (the default needs N >= 24)."""
 
 
-def test_every_study_entry_completes_or_names_its_failure(tmp_path, one_numba_thread):
-    from reports.contact import SCENES, VARIANTS, ContactStudy
-    from reports.contact.study import StoredRun
+@pytest.fixture(scope="module")
+def short_study(tmp_path_factory):
+    """Every scene x variant, briefly, plus the lattice cases, run once into a store."""
+    import numba
+
+    from reports.contact import ContactStudy
     from reports.store.store import ResultStore
     from reports.studies import run_studies
 
-    study = ContactStudy(resolution=8, t_end=SHORT, convergence=False)
-    store = ResultStore(tmp_path / "store")
-    summary, [(_, cases)] = run_studies([study], store, workers=1, progress=False)
-    runs = [StoredRun.from_case(c) for c in cases]
+    before = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        out = tmp_path_factory.mktemp("contact")
+        study = ContactStudy(t_end=SHORT, convergence=False, **SMALL)
+        store = ResultStore(out / "store")
+        summary, [(_, cases)] = run_studies([study], store, workers=1, progress=False)
+        text = study.section(cases, out)
+    finally:
+        numba.set_num_threads(before)
+    return study, store, cases, out, text
+
+
+def test_every_study_entry_completes_or_names_its_failure(short_study):
+    from reports.contact import SCENES, VARIANTS
+    from reports.contact.study import LATTICE_METHODS, StoredRun
+    from reports.studies import run_studies
+
+    study, store, cases, tmp_path, text = short_study
+    runs = [StoredRun.from_case(c) for c in cases if c.config["method"] not in LATTICE_METHODS]
     assert {(r.problem, r.variant) for r in runs} == {(s, v) for s in SCENES for v in VARIANTS}
     for run in runs:
         assert run.status in NAMED_STATUSES or run.status.startswith("error: ")
         assert run.status == "ok" or run.message or run.status.startswith("error: ")
         if run.status == "ok":
             assert run.record["time_reached"] == pytest.approx(dict(SHORT)[run.problem])
-    text = study.section(cases, tmp_path)
-    assert "| square L1(rho) at t_end |" in text and "run time [s]" in text
+            assert run.record["scheme"]["kernel"] == "cubic-spline"
+            assert run.record["scheme"]["eta"] == 1.2
+    assert "| square | L1_density_end |" in text and "run time [s]" in text
     rows = [line for line in text.splitlines() if line.startswith("|")]
-    assert len({row.count("|") for row in rows}) == 1, "a row breaks the table"
+    table = [r for r in rows if r.startswith("| square | ") or r.startswith("| sod | ")]
+    assert table and len({row.count("|") for row in table}) == 1, "a row breaks the table"
     pngs = sorted((tmp_path / "plots").glob("contact-*.png"))
     assert pngs and all(p.read_bytes()[:4] == b"\x89PNG" for p in pngs)
+    assert (tmp_path / "plots" / "contact-null-test.png").exists()
     # the table quotes the stored runs
     run = next(r for r in runs if r.problem == "square" and r.variant == "pressure-energy")
     l1 = run.record["scores"]["L1_density_end"]
@@ -120,7 +189,72 @@ def test_every_study_entry_completes_or_names_its_failure(tmp_path, one_numba_th
     # stored, so a second pass runs nothing and renders the same table
     again, [(_, cases2)] = run_studies([study], store, workers=1, progress=False)
     assert not again.ran and len(again.skipped) == len(cases)
-    assert study.section(cases2, tmp_path) == text
+    assert [c.record for c in cases2] == [c.record for c in cases]
+
+
+def test_lattice_cases_report_omega2_and_the_null_test(short_study):
+    study, _, cases, tmp_path, text = short_study
+    null = next(c for c in cases if c.config["method"] == "null-test")
+    s = null.record["scores"]
+    assert null.record["status"] == "ok" and s["null_test"] in ("pass", "fail")
+    assert s["sigma2_kh"] == pytest.approx(2.8299**2, rel=1e-3)
+    assert math.isfinite(s["omega2"]) and math.isfinite(s["omega2_kh_scene"])
+    scan = next(c for c in cases if c.config["method"] == "omega2-scan")
+    cubic = next(r for r in scan.record["scan"] if r["kernel"] == "cubic-spline"
+                 and r["eta"] == 1.2)
+    assert cubic["omega2"] == pytest.approx(6.16, abs=0.01)  # N = 16 (5.97 at 32, issue 9)
+    assert "Null test" in text and "omega^2 of the uniform rows against eta" in text
+    assert "The default is chosen by measurement" in text
+
+
+def test_contact_json_has_the_issue_schema(short_study):
+    import json
+
+    from reports.contact.summary import contact_json
+
+    study, _, cases, _, _ = short_study
+    out = json.loads(json.dumps(contact_json(study, cases), allow_nan=False))
+    assert set(out) == {"resolution", "kernel", "eta", "arrangement", "lattice", "variants"}
+    assert (out["kernel"], out["eta"], out["arrangement"]) == ("cubic-spline", 1.2, "lattice")
+    assert {"omega2", "sigma2_kh", "sigma2_rt", "null_test_max_deviation"} <= set(
+        out["lattice"])
+    kh = out["variants"]["pressure-energy"]["kelvin-helmholtz"]
+    assert {"status", "growth_rate", "linear_rate", "growth_ratio", "fit_window"} <= set(kh)
+    sq = out["variants"]["density-energy"]["square"]
+    assert {"L1_density_t0", "L1_density_end", "squareness_end"} <= set(sq)
+
+
+def test_glass_study_cases_use_the_cached_glass(tmp_path, one_numba_thread):
+    from reports.contact import ContactStudy
+    from reports.store.store import ResultStore
+    from reports.studies import run_studies
+
+    study = ContactStudy(resolution=24, variants=("pressure-energy",), scenes=("square",),
+                         t_end=(("square", 0.02),), convergence=False, lattice=False,
+                         arrangement="glass")
+    store = ResultStore(tmp_path / "store")
+    _, [(_, cases)] = run_studies([study], store, workers=1, progress=False)
+    [case] = cases
+    info = case.record["arrangement"]
+    assert case.record["status"] == "ok" and info["arrangement"] == "glass"
+    assert info["converged"] and (tmp_path / "store" / "arrangements" /
+                                  f"{info['key']}.h5").exists()
+    assert case.config["arrangement"] == "glass"
+
+
+@pytest.mark.parametrize("argv,needle", [
+    (["--arrangement", "foam"], "unknown arrangement"),
+    (["--resolution", "16"], "does not fit"),
+    (["--kernel", "wendland-c2", "--eta", "2.5", "--resolution", "24"], "does not fit"),
+    (["--kernel", "nope"], "unknown kernel"),
+])
+def test_contact_bad_input_is_one_line_and_exit_2(argv, needle, capsys, tmp_path):
+    from reports.cli import main
+
+    assert main(["contact", "--out", str(tmp_path), *argv]) == 2
+    err = capsys.readouterr().err
+    assert needle in err and err.count("\n") == 1
+    assert not (tmp_path / "store").exists()  # said before any work
 
 
 def test_cli_rejects_bad_resolution(capsys):

@@ -119,7 +119,10 @@ def test_default_catalogue_covers_the_issue():
     assert {"sod", "toro-1", "toro-2", "toro-3", "toro-4", "toro-5", "laplace-box",
             "poisson-2d"} <= names
     assert [s.kind for s in studies].count("contact") == 1
-    assert not any(s.kind == "contact" for s in default_studies(contact=False)[0])
+    assert [s.kind for s in studies].count("pairing") == 1
+    assert not any(s.kind in ("contact", "pairing") for s in default_studies(contact=False)[0])
+    sod = [s for s in studies if s.kind == "sph" and s.problem == "sod"]
+    assert [s.kernel for s in sod] == ["quintic", "cubic-spline"]  # headline M6, M4 floor
     full, _ = default_studies(full=True)
     sod_quick = next(s for s in studies if s.problem == "sod").resolutions
     sod_full = next(s for s in full if s.problem == "sod").resolutions
@@ -129,11 +132,12 @@ def test_default_catalogue_covers_the_issue():
 def test_contact_study_is_rendered_from_the_store(tmp_path, frozen_version):
     short = (("square", 0.05), ("sod", -1.0))  # a negative end time: a named error
     study = ContactStudy(resolution=8, variants=("pressure-energy",),
-                         scenes=("square", "sod"), t_end=short)
+                         scenes=("square", "sod"), t_end=short, kernel="cubic-spline",
+                         eta=1.2, lattice=False)
     md = build_report([study], tmp_path, workers=1, progress=False).read_text()
     assert "## Contact discontinuities: SPH formulations compared" in md
-    assert "| square L1(rho) at t_end |" in md
-    failed = next(line for line in md.splitlines() if line.startswith("| sod status |"))
+    assert "| square | L1_density_end |" in md
+    failed = next(line for line in md.splitlines() if line.startswith("| sod | status |"))
     assert "error: ValueError" in failed
     assert "](plots/contact-square-density.png)" in md
     assert (tmp_path / "plots" / "contact-square-density.png").read_bytes()[:4] == b"\x89PNG"
