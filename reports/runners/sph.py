@@ -116,7 +116,8 @@ def warm_up(scheme: SchemeConfig, dim: int, gamma: float) -> float:
     particles = ParticleSet(
         positions=grid, velocities=0.01 * rng.standard_normal((n, dim)),
         masses=np.full(n, 1.0 / n), internal_energy=np.ones(n),
-        h=np.full(n, 1.2 / side), box_lo=np.zeros(dim), box_hi=np.ones(dim),
+        h=np.full(n, scheme.resolved_eta(dim) / side),  # the lattice's own h: no growth
+        box_lo=np.zeros(dim), box_hi=np.ones(dim),
         periodic=np.ones(dim, dtype=bool), boundary=np.zeros(n, dtype=bool))
     sim = SPHSimulation(particles, scheme, gamma)
     sim.run(t_end=2.0 * sim.dt if sim.initialise() == OK and sim.dt > 0 else 1e-3,

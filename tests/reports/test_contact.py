@@ -262,3 +262,16 @@ def test_cli_rejects_bad_resolution(capsys):
 
     assert main(["contact", "--resolution", "4"]) == 2
     assert "resolution" in capsys.readouterr().err
+
+
+def test_run_accepts_the_kernels_the_contact_study_uses(one_numba_thread):
+    """The warm-up lattice fits any kernel and eta (it refused wendland-c6 at eta 2)."""
+    from problems import get_problem
+    from reports.runners.sph import run_case, scheme_for, warm_up
+
+    for dim in (1, 2):
+        warm_up(scheme_for(get_problem("kelvin-helmholtz"), "density-energy", "wendland-c6",
+                           eta=2.6), dim, 5.0 / 3.0)
+    result = run_case(get_problem("kelvin-helmholtz"), "pressure-energy", 16, "wendland-c6",
+                      t_end=0.005, eta=2.0)
+    assert result.status == "ok" and result.scheme["eta"] == 2.0
