@@ -32,7 +32,9 @@ says "not asymptotic" (column ``asymptotic``) when the asymptotic ratio lies
 outside ``ASYMPTOTIC_RATIO`` = [0.9, 1.1], or, for a quantity with a known
 limit, when the extrapolated value is farther from it than
 ``EXTRAPOLATION_GAIN`` times the finest value's error (Richardson did not
-remove at least half of the error). Example: the report's L1 errors of Sod
+remove at least half of the error). For a known limit of 0 (an error norm)
+only the second test applies: the GCIs are relative to f, so their ratio is
+r^-p there even in the asymptotic range. Example: the report's L1 errors of Sod
 have the exact limit 0, yet three resolutions extrapolate them to
 0.0007-0.001 with asymptotic ratios 0.57-0.62: not asymptotic.
 """
@@ -274,7 +276,9 @@ def asymptotic_verdict(g: GCIResult, f1: float, exact: float | None) -> str:
     lo, hi = ASYMPTOTIC_RATIO
     why = []
     r = g.asymptotic_ratio
-    if not (math.isfinite(r) and lo <= r <= hi):
+    # With the limit 0 the relative GCIs scale with f itself, so the ratio is
+    # r^-p even in the asymptotic range: there the extrapolation decides.
+    if exact != 0.0 and not (math.isfinite(r) and lo <= r <= hi):
         why.append(f"ratio {r:.3g} outside [{lo:g}, {hi:g}]")
     if exact is not None and math.isfinite(g.extrapolated):
         err_fine, err_ext = abs(f1 - exact), abs(g.extrapolated - exact)

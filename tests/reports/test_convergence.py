@@ -135,3 +135,40 @@ def test_gci_table_uses_three_finest():
 def test_table_missing_values_render():
     t = Table(["a", "b"], [{"a": 1.0, "b": None}, {"a": float("nan"), "b": "failed"}])
     assert "| 1 | – |" in t.markdown() and "| nan | failed |" in t.markdown()
+
+
+def test_gci_rows_outside_the_asymptotic_range_say_so():
+    """An exact first-order series is asymptotic; errors with a floor (the M4 Sod case:
+    Richardson extrapolates L1 to 7e-4 with ratio ~0.6, exact limit 0) are not."""
+    h = [0.25, 0.5, 1.0]
+    clean = gci_table([{"h": x, "resolution": int(4 / x), "v": 2.0 * x} for x in h],
+                      {"e": (lambda s: s["v"], 0.0)})
+    assert clean.rows[0]["asymptotic"] == "asymptotic"
+    floored = [{"h": x, "resolution": int(4 / x), "v": 6e-4 + 1e-3 * x ** 0.7} for x in h]
+    row = gci_table(floored, {"e": (lambda s: s["v"], 0.0)}).rows[0]
+    assert row["convergence"] == "monotonic"
+    assert row["asymptotic"].startswith("not asymptotic") and "limit" in row["asymptotic"]
+    ratio = gci_table(floored, {"e": (lambda s: s["v"], None)}).rows[0]  # limit unknown
+    assert "ratio 0.805" in ratio["asymptotic"]
+    near = [{"h": x, "resolution": int(4 / x), "v": 1.0 + 0.01 * x} for x in h]  # limit 1
+    assert gci_table(near, {"f": (lambda s: s["v"], 1.0)}).rows[0]["asymptotic"] == \
+        "asymptotic"
+    assert "| asymptotic |" in clean.markdown()
+
+
+def test_wave_functionals_of_the_exact_sod_profile():
+    import numpy as np
+
+    from problems import get_problem
+    from reports.scoring import wave_functionals
+
+    sod = get_problem("sod")
+    x = np.linspace(-0.5, 0.5, 20001)
+    exact = sod.reference()(x, 0.2)
+    got = wave_functionals(sod, {"x": x, "density": exact.density,
+                                 "pressure": exact.pressure}, 0.2)
+    assert set(got) == {"shock position", "contact position", "plateau density"}
+    for value, limit in got.values():
+        assert value == pytest.approx(limit, abs=1e-4)
+    assert wave_functionals(get_problem("toro-2"), {"x": x, "density": exact.density,
+                                                    "pressure": exact.pressure}, 0.2) == {}
