@@ -39,8 +39,10 @@ ELLIPTIC_WP_METHODS = ("jacobi", "gauss-seidel", "sor", "cg", "multigrid", "mg-c
 SOD_KERNEL = "quintic"
 """The kernel of the headline Sod convergence: M6 has no 1-d lattice bias at its default
 eta (M4 at 1.2 floors L1(rho) near 6e-4: see the M4 study beside it)."""
-# Resolution of the contact comparison at the quick and the full budget.
-CONTACT_RESOLUTION = (32, 64)
+# Resolution of the contact comparison at the quick and the full budget. Issue 9 asks
+# for N = 64 quick and 128 full; at today's SPH speed N = 64 does not fit the quick
+# budget (README, "Contact discontinuities"), so the quick report stays at 32.
+CONTACT_RESOLUTION = (32, 128)
 
 # name -> (quick resolutions, full resolutions); Sod: N a multiple of 8.
 SPH_RESOLUTIONS = {
