@@ -49,7 +49,7 @@ def lattice_text(study, lattice: dict, out, heading: str) -> list[str]:
     lines = [f"{heading}# Lattice diagnostics", ""]
     null = lattice.get("null-test")
     if null is None:
-        lines += ["Not run (`--no-lattice`).", ""]
+        lines += ["No null-test case (`--no-lattice`, or not run yet).", ""]
     elif null.record.get("status") not in ("ok",) and "scores" not in null.record:
         lines += [f"The null-test case failed: `{null.record.get('status')}`.", ""]
     else:
