@@ -13,6 +13,21 @@ returned density, its h-derivative and the grad-h factor are those evaluated
 The same pass returns the weighted sum ``y_i = sum_j x_j W(r_ij, h_i)`` that
 pressure-based formulations smooth, and, when asked, the SPH estimates of
 div v and |curl v| for the Balsara switch.
+
+One pass per step (``extrapolate=True``, the stepper's steps): the first
+evaluation, at the predicted h_0, also sums the second h-derivatives of rho
+and y, the first h-derivatives of div v and curl v, and the squared distance
+of the nearest neighbour to the support edge. Newton on that quadratic model
+gives the root h_1 = h_0 + Delta. When ``|Delta| <= sqrt(tol) h_0``, no
+neighbour crosses the support edge between h_0 and h_1 and h_1 is within
+the list, the sums are extrapolated to h_1 (rho, y to second order, their
+h-derivatives and div/curl to first order) and the particle is done after one
+evaluation: the condition then holds to O((Delta/h)^3), better than ``tol``,
+and the extrapolated d rho/dh differs from the sum at h_1 by O(tol). Every
+other particle continues with the Newton-bisection iteration from h_0,
+whose first evaluation it already has, and returns exact sums as before.
+``extrapolate=False`` (initialisation, ``finalise``) always iterates, so
+reported states are exact sums at their h.
 """
 
 from __future__ import annotations
@@ -20,13 +35,14 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from solvers.sph.kernels import inverse_power, kernel_support, kernel_w_dw
+from solvers.sph.kernels import inverse_power, kernel_support, kernel_w_dw, kernel_w_dw_d2w
 from solvers.sph.neighbours import separation
 
 H_OK = 0
 H_NOT_CONVERGED = 1
 H_BEYOND_LIST = 2  # the root lies beyond the radius the pair list covers
 H_FIXED = 3  # boundary particle: h and state are frozen
+H_EXTRAPOLATED = 4  # internal: accepted from the extrapolation (reported as H_OK)
 
 
 @njit(cache=True)
@@ -93,9 +109,101 @@ def _velocity_derivatives(i, h, rho, pos, vel, mass, offsets, neigh, kid, dim, b
     return -div / rho, np.sqrt(cx * cx + cy * cy + cz * cz) / rho
 
 
+@njit(cache=True)
+def _model_sums(i, h, pos, vel, mass, xw, offsets, neigh, kid, dim, box_len, periodic,
+                want_extras):
+    """Sums of ``i`` at ``h`` with their h-derivatives, for the extrapolation.
+
+    Returns a tuple: rho, rho', rho'', y, y', y'', count, edge gap (the least
+    |r^2 - (support h)^2| over the row, in units of (support h)^2), and the
+    velocity sums D, D', Cx, Cx', Cy, Cy', Cz, Cz' (zero unless
+    ``want_extras``; div v = -D / rho, |curl v| = |C| / rho). rho, rho', y,
+    y' and the count are the exact sums of :func:`_sums` (same operations).
+    """
+    support = kernel_support(kid)
+    hinv = 1.0 / h
+    hd = inverse_power(hinv, dim)
+    w0, _ = kernel_w_dw(kid, dim, 0.0)
+    rho = mass[i] * w0 * hd
+    drho = -dim * mass[i] * w0 * hd * hinv
+    d2rho = dim * (dim + 1) * mass[i] * w0 * hd * hinv * hinv
+    y = xw[i] * w0 * hd
+    dy = -dim * xw[i] * w0 * hd * hinv
+    d2y = dim * (dim + 1) * xw[i] * w0 * hd * hinv * hinv
+    nn = 1.0
+    rmax2 = (support * h) ** 2
+    gap = np.inf
+    g0 = hd * hinv
+    dv = ddv = cx = dcx = cy = dcy = cz = dcz = 0.0
+    for k in range(offsets[i], offsets[i + 1]):
+        j = neigh[k]
+        dx, dy_, dz, r2 = separation(pos, i, pos, j, box_len, periodic)
+        edge = abs(r2 - rmax2)
+        if edge < gap:
+            gap = edge
+        if r2 >= rmax2:
+            continue
+        r = np.sqrt(r2)
+        q = r * hinv
+        w, dw, d2w = kernel_w_dw_d2w(kid, dim, q)
+        wh = w * hd
+        dwdh = -(dim * w + q * dw) * hd * hinv
+        d2wdh2 = (dim * (dim + 1) * w + 2 * (dim + 1) * q * dw + q * q * d2w) * hd * hinv * hinv
+        rho += mass[j] * wh
+        drho += mass[j] * dwdh
+        d2rho += mass[j] * d2wdh2
+        y += xw[j] * wh
+        dy += xw[j] * dwdh
+        d2y += xw[j] * d2wdh2
+        nn += 1.0
+        if want_extras and r2 > 0.0:
+            g = mass[j] * dw * g0 / r
+            dg = -mass[j] * ((dim + 1) * dw + q * d2w) * g0 * hinv / r
+            vx = vel[i, 0] - vel[j, 0]
+            vy = vel[i, 1] - vel[j, 1]
+            vz = vel[i, 2] - vel[j, 2]
+            vr = vx * dx + vy * dy_ + vz * dz
+            dv += g * vr
+            ddv += dg * vr
+            px = vy * dz - vz * dy_
+            py = vz * dx - vx * dz
+            pz = vx * dy_ - vy * dx
+            cx += g * px
+            dcx += dg * px
+            cy += g * py
+            dcy += dg * py
+            cz += g * pz
+            dcz += dg * pz
+    return (rho, drho, d2rho, y, dy, d2y, nn, gap / rmax2,
+            dv, ddv, cx, dcx, cy, dcy, cz, dcz)
+
+
+@njit(cache=True)
+def _model_root(h0, s0, s1, s2, target, dim):
+    """Root h_0 + Delta of rho(h) - target / h^dim on the quadratic model of rho.
+
+    Returns (Delta, converged); a few Newton steps from Delta = 0 (the model
+    is smooth and Delta small where it is used).
+    """
+    delta = 0.0
+    step = 0.0
+    for _ in range(6):
+        hh = h0 + delta
+        hd = 1.0 / inverse_power(1.0 / hh, dim)
+        f = s0 + delta * (s1 + 0.5 * s2 * delta) - target / hd
+        df = s1 + s2 * delta + dim * target / (hd * hh)
+        if not df > 0.0:
+            return 0.0, False
+        step = f / df
+        delta -= step
+        if abs(step) <= 1e-15 * h0:
+            return delta, True
+    return delta, abs(step) <= 1e-12 * h0
+
+
 @njit(parallel=True, cache=True)
 def solve_density(pos, vel, mass, xw, h, h_cap, frozen, offsets, neigh, kid, dim,
-                  eta, box_lo, box_hi, periodic, tol, maxiter, want_extras,
+                  eta, box_lo, box_hi, periodic, tol, maxiter, want_extras, extrapolate,
                   rho, drho_dh, y, dy_dh, divv, curlv, nngb, hstatus,
                   iterations) -> tuple[int, int]:
     """Solve for h_i and fill the density sums of every non-frozen particle.
@@ -110,6 +218,9 @@ def solve_density(pos, vel, mass, xw, h, h_cap, frozen, offsets, neigh, kid, dim
         Boundary particles; they are skipped (status ``H_FIXED``).
     tol : float
         Relative tolerance on the Newton correction.
+    extrapolate : bool
+        Accept the second-order extrapolation of the first evaluation where
+        it is valid (module notes); False always iterates to exact sums.
     Other arrays are outputs (length N). ``divv`` and ``curlv`` are filled
     only when ``want_extras`` (Balsara switch or diagnostics), in one extra
     pass after the iteration. ``iterations`` receives the number of sum
@@ -139,9 +250,36 @@ def solve_density(pos, vel, mass, xw, h, h_cap, frozen, offsets, neigh, kid, dim
         hh = min(h[i], h_cap[i])
         status = H_NOT_CONVERGED
         target = mass[i] * target_c
+        taylor_limit = np.sqrt(tol)
         for it in range(maxiter):
-            rho_i, drho_i, y_i, dy_i, nn = _sums(
-                i, hh, pos, mass, xw, offsets, neigh, kid, dim, box_len, periodic)
+            if it == 0 and extrapolate:
+                m = _model_sums(i, hh, pos, vel, mass, xw, offsets, neigh, kid, dim,
+                                box_len, periodic, want_extras)
+                rho_i, drho_i, y_i, dy_i, nn = m[0], m[1], m[3], m[4], m[6]
+                delta, ok = _model_root(hh, m[0], m[1], m[2], target, dim)
+                h1 = hh + delta
+                # The support edge moves by ~2 |Delta|/h in r^2/(support h)^2.
+                if (ok and abs(delta) <= taylor_limit * hh and m[7] > 2.5 * abs(delta) / hh
+                        and h1 <= h_cap[i]):
+                    h[i] = h1
+                    rho_i = m[0] + delta * (m[1] + 0.5 * m[2] * delta)
+                    rho[i] = rho_i
+                    drho_dh[i] = m[1] + m[2] * delta
+                    y[i] = m[3] + delta * (m[4] + 0.5 * m[5] * delta)
+                    dy_dh[i] = m[4] + m[5] * delta
+                    nngb[i] = nn
+                    iterations[i] = 1
+                    if want_extras:
+                        divv[i] = -(m[8] + m[9] * delta) / rho_i
+                        ccx = m[10] + m[11] * delta
+                        ccy = m[12] + m[13] * delta
+                        ccz = m[14] + m[15] * delta
+                        curlv[i] = np.sqrt(ccx * ccx + ccy * ccy + ccz * ccz) / rho_i
+                    status = H_EXTRAPOLATED
+                    break
+            else:
+                rho_i, drho_i, y_i, dy_i, nn = _sums(
+                    i, hh, pos, mass, xw, offsets, neigh, kid, dim, box_len, periodic)
             used = it + 1
             hd = 1.0 / inverse_power(1.0 / hh, dim)
             F = rho_i - target / hd
@@ -171,6 +309,9 @@ def solve_density(pos, vel, mass, xw, h, h_cap, frozen, offsets, neigh, kid, dim
                     break
                 hn = h_cap[i]
             hh = hn
+        if status == H_EXTRAPOLATED:
+            hstatus[i] = H_OK
+            continue
         h[i] = hh
         rho[i] = rho_i
         drho_dh[i] = drho_i

@@ -24,6 +24,15 @@ the pressure-difference signal velocity v_sig,u = sqrt(|P_i - P_j| / rho_bar_ij)
 (dWbar/dr < 0, so heat flows from the hotter particle; the pair terms are
 antisymmetric and conserve energy exactly). Each pair term is evaluated with the same operand order
 from both sides so that momentum is conserved to round-off.
+
+The loop is symmetric: each pair is evaluated once, from the one row that
+designates it (``solvers.sph.neighbours``), and its terms are added to both
+particles (a_j gets the opposite force, the thermal and continuity terms of
+j use h_j, the viscous heating is shared, conduction is antisymmetric).
+Rows are visited slab by slab, one colour of slabs at a time
+(``solvers.sph.cells.slab_layout``): the slabs of one colour write disjoint
+particles, so they run in parallel without races, and the sums are formed in
+the same order whatever the number of threads (bit-identical results).
 """
 
 from __future__ import annotations
@@ -35,9 +44,105 @@ from solvers.sph.kernels import inverse_power, kernel_support, kernel_w_dw
 from solvers.sph.neighbours import separation
 
 
+@njit(cache=True)
+def _row(i, pos, vel, mass, xw, rho, h, q_factor, c_corr, sound_speed, balsara, active,
+         offsets, designated_end, neigh, kid, dim, box_len, periodic, alpha, beta,
+         use_viscosity, u_spec, pressure, alpha_u, use_conductivity, acc, du_thermo,
+         du_visc, drho_dt, vsig_max) -> None:
+    """Add the terms of row ``i``'s designated pairs to both particles."""
+    support = kernel_support(kid)
+    ax = 0.0
+    ay = 0.0
+    az = 0.0
+    dU = 0.0
+    dUv = 0.0
+    drho = 0.0
+    vsig_i = vsig_max[i]
+    hi_inv = 1.0 / h[i]
+    hid = inverse_power(hi_inv, dim) * hi_inv
+    ri2 = (support * h[i]) ** 2
+    xi = xw[i]
+    mi = mass[i]
+    qi = q_factor[i]
+    ci = c_corr[i]
+    act_i = active[i]
+    for k in range(offsets[i], designated_end[i]):
+        j = neigh[k]
+        if not (act_i or active[j]):
+            continue
+        dx, dy, dz, r2 = separation(pos, i, pos, j, box_len, periodic)
+        rj2 = (support * h[j]) ** 2
+        if (r2 >= ri2 and r2 >= rj2) or r2 == 0.0:
+            continue
+        r = np.sqrt(r2)
+        dwi = 0.0
+        if r2 < ri2:
+            _, dw = kernel_w_dw(kid, dim, r * hi_inv)
+            dwi = dw * hid
+        dwj = 0.0
+        if r2 < rj2:
+            hj_inv = 1.0 / h[j]
+            _, dw = kernel_w_dw(kid, dim, r * hj_inv)
+            dwj = dw * inverse_power(hj_inv, dim) * hj_inv
+        xj = xw[j]
+        mj = mass[j]
+        xx = xi * xj
+        term_i = qi * (xx - ci * xi * mj) * dwi
+        term_j = q_factor[j] * (xx - c_corr[j] * xj * mi) * dwj
+        pair = term_i + term_j
+        vx = vel[i, 0] - vel[j, 0]
+        vy = vel[i, 1] - vel[j, 1]
+        vz = vel[i, 2] - vel[j, 2]
+        vdr = (vx * dx + vy * dy + vz * dz) / r
+        dU += term_i * vdr
+        du_thermo[j] += term_j * vdr
+        drho += mj * dwi * vdr
+        drho_dt[j] += mi * dwj * vdr
+        heat = 0.0
+        if vdr < 0.0:
+            vsig = sound_speed[i] + sound_speed[j] - beta * vdr
+            if use_viscosity:
+                pi_ij = (-0.5 * alpha * vsig * vdr / (0.5 * (rho[i] + rho[j]))
+                         * 0.5 * (balsara[i] + balsara[j]))
+                visc = (mi * mj) * pi_ij * (0.5 * (dwi + dwj))
+                pair += visc
+                heat = 0.5 * visc * vdr
+        else:
+            vsig = sound_speed[i] + sound_speed[j]
+        dUv += heat
+        dUv_j = heat
+        if use_conductivity:
+            rho_bar = 0.5 * (rho[i] + rho[j])
+            vsig_u = np.sqrt(abs(pressure[i] - pressure[j]) / rho_bar)
+            cond = ((mi * mj) * alpha_u * vsig_u * (u_spec[i] - u_spec[j])
+                    / rho_bar * (0.5 * (dwi + dwj)))
+            dUv += cond
+            dUv_j -= cond
+        du_visc[j] += dUv_j
+        if vsig > vsig_i:
+            vsig_i = vsig
+        if vsig > vsig_max[j]:
+            vsig_max[j] = vsig
+        s = pair / r
+        ax -= s * dx
+        ay -= s * dy
+        az -= s * dz
+        acc[j, 0] += s * dx
+        acc[j, 1] += s * dy
+        acc[j, 2] += s * dz
+    acc[i, 0] += ax
+    acc[i, 1] += ay
+    acc[i, 2] += az
+    du_thermo[i] += dU
+    du_visc[i] += dUv
+    drho_dt[i] += drho
+    vsig_max[i] = vsig_i
+
+
 @njit(parallel=True, cache=True)
 def compute_forces(pos, vel, mass, xw, rho, h, q_factor, c_corr, f_gradh,
-                   sound_speed, balsara, active, offsets, neigh, kid, dim,
+                   sound_speed, balsara, active, offsets, designated_end, neigh,
+                   slab_start, slab_members, n_colours, kid, dim,
                    box_lo, box_hi, periodic, alpha, beta, use_viscosity,
                    u_spec, pressure, alpha_u, use_conductivity,
                    acc, du_thermo, du_visc, drho_dt, vsig_max) -> None:
@@ -49,7 +154,12 @@ def compute_forces(pos, vel, mass, xw, rho, h, q_factor, c_corr, f_gradh,
     mass, xw, rho, h, q_factor, c_corr, f_gradh, sound_speed, balsara : ndarray
         Per-particle state from :mod:`density` and :mod:`formulations`.
     active : ndarray of bool
-        Particles whose rates are computed (boundary particles are not).
+        Particles whose rates are computed (boundary particles are not:
+        their outputs are zero and their signal velocity 2 c).
+    offsets, designated_end, neigh : ndarray
+        The pair list (:func:`solvers.sph.neighbours.build_pair_list`).
+    slab_start, slab_members, n_colours
+        Its force slabs.
     alpha, beta : float
         Viscosity strength and signal-velocity coefficient.
     use_viscosity : bool
@@ -72,80 +182,33 @@ def compute_forces(pos, vel, mass, xw, rho, h, q_factor, c_corr, f_gradh,
     """
     n = pos.shape[0]
     box_len = box_hi - box_lo
-    support = kernel_support(kid)
     for i in prange(n):
-        ax = 0.0
-        ay = 0.0
-        az = 0.0
-        dU = 0.0
-        dUv = 0.0
-        drho = 0.0
-        vsig_i = 2.0 * sound_speed[i]
+        for a in range(3):
+            acc[i, a] = 0.0
+        du_thermo[i] = 0.0
+        du_visc[i] = 0.0
+        drho_dt[i] = 0.0
+        vsig_max[i] = 2.0 * sound_speed[i]
+    n_slabs = slab_start.shape[0] - 1
+    for colour in range(n_colours):
+        for t in prange((n_slabs - colour + n_colours - 1) // n_colours):
+            s = colour + t * n_colours
+            for k in range(slab_start[s], slab_start[s + 1]):
+                _row(slab_members[k], pos, vel, mass, xw, rho, h, q_factor, c_corr,
+                     sound_speed, balsara, active, offsets, designated_end, neigh, kid,
+                     dim, box_len, periodic, alpha, beta, use_viscosity, u_spec,
+                     pressure, alpha_u, use_conductivity, acc, du_thermo, du_visc,
+                     drho_dt, vsig_max)
+    for i in prange(n):
         if active[i]:
-            hi_inv = 1.0 / h[i]
-            hid = inverse_power(hi_inv, dim) * hi_inv
-            ri2 = (support * h[i]) ** 2
-            xi = xw[i]
             mi = mass[i]
-            qi = q_factor[i]
-            ci = c_corr[i]
-            for k in range(offsets[i], offsets[i + 1]):
-                j = neigh[k]
-                dx, dy, dz, r2 = separation(pos, i, pos, j, box_len, periodic)
-                rj2 = (support * h[j]) ** 2
-                if (r2 >= ri2 and r2 >= rj2) or r2 == 0.0:
-                    continue
-                r = np.sqrt(r2)
-                dwi = 0.0
-                if r2 < ri2:
-                    _, dw = kernel_w_dw(kid, dim, r * hi_inv)
-                    dwi = dw * hid
-                dwj = 0.0
-                if r2 < rj2:
-                    hj_inv = 1.0 / h[j]
-                    _, dw = kernel_w_dw(kid, dim, r * hj_inv)
-                    dwj = dw * inverse_power(hj_inv, dim) * hj_inv
-                xj = xw[j]
-                mj = mass[j]
-                xx = xi * xj
-                term_i = qi * (xx - ci * xi * mj) * dwi
-                term_j = q_factor[j] * (xx - c_corr[j] * xj * mi) * dwj
-                pair = term_i + term_j
-                vx = vel[i, 0] - vel[j, 0]
-                vy = vel[i, 1] - vel[j, 1]
-                vz = vel[i, 2] - vel[j, 2]
-                vdr = (vx * dx + vy * dy + vz * dz) / r
-                dU += term_i * vdr
-                drho += mj * dwi * vdr
-                if vdr < 0.0:
-                    vsig = sound_speed[i] + sound_speed[j] - beta * vdr
-                    if use_viscosity:
-                        pi_ij = (-0.5 * alpha * vsig * vdr / (0.5 * (rho[i] + rho[j]))
-                                 * 0.5 * (balsara[i] + balsara[j]))
-                        visc = (mi * mj) * pi_ij * (0.5 * (dwi + dwj))
-                        pair += visc
-                        dUv += 0.5 * visc * vdr
-                else:
-                    vsig = sound_speed[i] + sound_speed[j]
-                if use_conductivity:
-                    rho_bar = 0.5 * (rho[i] + rho[j])
-                    vsig_u = np.sqrt(abs(pressure[i] - pressure[j]) / rho_bar)
-                    dUv += ((mi * mj) * alpha_u * vsig_u * (u_spec[i] - u_spec[j])
-                            / rho_bar * (0.5 * (dwi + dwj)))
-                if vsig > vsig_i:
-                    vsig_i = vsig
-                s = pair / r
-                ax -= s * dx
-                ay -= s * dy
-                az -= s * dz
-            ax /= mi
-            ay /= mi
-            az /= mi
-            drho *= f_gradh[i]
-        acc[i, 0] = ax
-        acc[i, 1] = ay
-        acc[i, 2] = az
-        du_thermo[i] = dU
-        du_visc[i] = dUv
-        drho_dt[i] = drho
-        vsig_max[i] = vsig_i
+            for a in range(3):
+                acc[i, a] /= mi
+            drho_dt[i] *= f_gradh[i]
+        else:
+            for a in range(3):
+                acc[i, a] = 0.0
+            du_thermo[i] = 0.0
+            du_visc[i] = 0.0
+            drho_dt[i] = 0.0
+            vsig_max[i] = 2.0 * sound_speed[i]

@@ -288,6 +288,65 @@ def kernel_w_dw(kid, dim, q) -> tuple[float, float]:
 
 
 @njit(cache=True)
+def _d2_shape(kid, dim, q):
+    """Second derivative d^2 f / dq^2 of the unnormalised shape (q < support)."""
+    if kid == 0:
+        d2 = 1.5 * (2.0 - q)
+        if q < 1.0:
+            d2 -= 6.0 * (1.0 - q)
+        return d2
+    if kid == 1:
+        a = 2.5 - q
+        d2 = 12.0 * a * a
+        if q < 1.5:
+            b = 1.5 - q
+            d2 -= 60.0 * b * b
+            if q < 0.5:
+                c = 0.5 - q
+                d2 += 120.0 * c * c
+        return d2
+    if kid == 2:
+        a = 3.0 - q
+        d2 = 20.0 * a * a * a
+        if q < 2.0:
+            b = 2.0 - q
+            d2 -= 120.0 * b * b * b
+            if q < 1.0:
+                c = 1.0 - q
+                d2 += 300.0 * c * c * c
+        return d2
+    if kid == 6:
+        return (4.0 * q * q - 2.0) * math.exp(-q * q)
+    x = 0.5 * q
+    u = 1.0 - x
+    u2 = u * u
+    if dim == 1:
+        if kid == 3:
+            return 3.0 * u * (3.0 * x - 1.0)
+        if kid == 4:
+            return 3.5 * u2 * u * (x * (24.0 * x - 3.0) - 1.0)
+        return 4.5 * u2 * u2 * u * (x * (x * (105.0 * x + 13.0) - 5.0) - 1.0)
+    if kid == 3:
+        return 5.0 * u2 * (4.0 * x - 1.0)
+    if kid == 4:
+        return (14.0 / 3.0) * u2 * u2 * (x * (35.0 * x - 4.0) - 1.0)
+    return 5.5 * u2 * u2 * u2 * (x * (x * (160.0 * x + 15.0) - 6.0) - 1.0)
+
+
+@njit(cache=True)
+def kernel_w_dw_d2w(kid, dim, q) -> tuple[float, float, float]:
+    """``w(q)``, ``dw/dq`` and ``d^2 w/dq^2`` (normalised; zero for q >= support).
+
+    Used by the density pass that extrapolates its sums in h to second order.
+    Like :func:`kernel_w_dw` it does not raise (NaN for an invalid id).
+    """
+    w, dw = kernel_w_dw(kid, dim, q)
+    if q >= _SUPPORT[kid] or not (w == w):
+        return w, dw, w
+    return w, dw, _SIGMA[kid, dim - 1] * _d2_shape(kid, dim, q)
+
+
+@njit(cache=True)
 def kernel_support(kid) -> float:
     """Support radius of kernel ``kid`` in units of h (``W = 0`` for q >= it)."""
     if kid < 0 or kid > 6:

@@ -8,10 +8,19 @@ allocated: div/curl only with the Balsara switch, u only with conductivity;
 no viscous term is evaluated when viscosity is off. Nothing here depends on
 which formulation runs: the compiled loops take its two flags, and
 :meth:`SPHSimulation.initialise` reads ``Formulation.resmooths_at_start``.
+
+Particles are kept in cell order, re-sorted at every pair-list rebuild
+(:mod:`solvers.sph.particle_order`); every public accessor returns arrays in
+the caller's order. Runs of fewer than ``SERIAL_BELOW`` particles use one
+numba thread whatever the thread count (a parallel region costs more than
+it saves there; measured, see the README's performance section).
 """
 
 from __future__ import annotations
 
+from contextlib import contextmanager
+
+import numba
 import numpy as np
 
 from solvers.sph import density as _density
@@ -32,7 +41,9 @@ from solvers.sph.integrator import (
     health_and_timestep,
     list_capacity,
 )
+from solvers.sph.cells import cell_order
 from solvers.sph.neighbours import STATUS_OK, build_pair_list
+from solvers.sph.particle_order import ParticleOrder
 from solvers.sph.scheme import SchemeConfig
 from solvers.sph.state import ParticleSet
 from solvers.sph.status import (  # the statuses are also this module's names
@@ -47,11 +58,14 @@ from solvers.sph.status import (  # the statuses are also this module's names
     StepReport,
 )
 
+SERIAL_BELOW = 20_000
+"""Runs with fewer particles step on one numba thread (measured crossover)."""
+
 _HEALTH = {HEALTH_OK: OK, HEALTH_NONFINITE: NAN, HEALTH_NEGATIVE_ENERGY: NEGATIVE_ENERGY,
            HEALTH_NEGATIVE_PRESSURE: NEGATIVE_PRESSURE}
 
 
-class SPHSimulation:
+class SPHSimulation(ParticleOrder):
     """An SPH scene in motion.
 
     Parameters
@@ -90,15 +104,15 @@ class SPHSimulation:
         self._h_max_iterations = int(scheme.h_max_iterations)
         self._viscosity, self._conductivity = bool(scheme.viscosity), bool(scheme.conductivity)
         self.n = n = particles.n
-        self.pos = np.zeros((n, 3))  # (N, 3) whatever dim: one compiled specialisation
-        self.pos[:, : self.dim] = particles.positions
-        self.vel = np.zeros((n, 3))
-        self.vel[:, : self.dim] = particles.velocities
-        self.mass = np.ascontiguousarray(particles.masses, dtype=np.float64)
+        self._pos = np.zeros((n, 3))  # (N, 3) whatever dim: one compiled specialisation
+        self._pos[:, : self.dim] = particles.positions
+        self._vel = np.zeros((n, 3))
+        self._vel[:, : self.dim] = particles.velocities
+        self._mass = np.ascontiguousarray(particles.masses, dtype=np.float64)
         self.box_lo, self.box_hi, self.periodic = particles.padded_box()
-        self.frozen = np.ascontiguousarray(particles.boundary, dtype=np.bool_)
-        self.active = ~self.frozen
-        self.h = np.array(particles.h, dtype=np.float64)
+        self._frozen = np.ascontiguousarray(particles.boundary, dtype=np.bool_)
+        self._active = ~self._frozen
+        self._h = np.array(particles.h, dtype=np.float64)
         self.gravity = np.zeros(0)  # empty: no external field is built
         if gravity is not None:
             g = np.asarray(gravity, dtype=np.float64)
@@ -115,121 +129,151 @@ class SPHSimulation:
         self.list_rebuilds = 0
         self.dt = 0.0
         self._initialised = False
+        self._order = np.arange(n)
+        # Tuning knobs (measured defaults; the tests and benchmarks vary them).
+        self.serial_below = SERIAL_BELOW
+        self.reorder = True  # re-sort into cell order at each rebuild
+        self.extrapolate_h = True  # one-evaluation h solve in steps (density module)
 
     # ------------------------------------------------------------------ setup
     def _alloc(self) -> None:
         n = self.n
         z = lambda: np.zeros(n)  # noqa: E731 - local allocator
-        self.e, self.xw = z(), z()  # evolved variable (u or A), weights
-        self.rho, self.drho_dh, self.y, self.dy_dh = z(), z(), z(), z()
-        self.pressure, self.q_factor, self.c_corr, self.f_gradh = z(), z(), z(), z()
-        self.sound_speed, self.nngb = z(), z()
-        self.hstatus, self.h_iterations = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
-        self.acc, self.v_pred = np.zeros((n, 3)), np.zeros((n, 3))
-        self.du_thermo, self.du_visc, self.drho_dt, self.vsig = z(), z(), z(), z()
-        self.de_dt, self.du_dt, self.e_pred = z(), z(), z()
+        self._e, self._xw = z(), z()  # evolved variable (u or A), weights
+        self._rho, self._drho_dh, self._y, self._dy_dh = z(), z(), z(), z()
+        self._pressure, self._q_factor, self._c_corr, self._f_gradh = z(), z(), z(), z()
+        self._sound_speed, self._nngb = z(), z()
+        self._hstatus, self._h_iterations = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
+        self._acc, self._v_pred = np.zeros((n, 3)), np.zeros((n, 3))
+        self._du_thermo, self._du_visc, self._drho_dt, self._vsig = z(), z(), z(), z()
+        self._de_dt, self._du_dt, self._e_pred = z(), z(), z()
         # Zero-length placeholders where unused: nothing is computed or stored.
-        self.divv, self.curlv = (z(), z()) if self.use_balsara else (np.zeros(0), np.zeros(0))
-        self.balsara = np.ones(n)
-        self.h_cap, self._h_guess = z(), z()
-        self.u_spec = z() if self._conductivity else np.zeros(0)  # conductivity only
+        self._divv, self._curlv = (z(), z()) if self.use_balsara else (np.zeros(0), np.zeros(0))
+        self._balsara = np.ones(n)
+        self._h_cap, self._h_guess = z(), z()
+        self._u_spec = z() if self._conductivity else np.zeros(0)  # conductivity only
 
     def _init_boundary(self, particles: ParticleSet) -> None:
         # Empty when there are no boundary particles (the kernels test the length).
-        self.rho_frozen = np.zeros(0)
-        if np.any(self.frozen):
+        self._rho_frozen = np.zeros(0)
+        if np.any(self._frozen):
             rho0 = np.array(particles.density, dtype=np.float64)  # own, contiguous copy
-            self.rho_frozen = rho0
-            fz = self.frozen
-            self.h[fz] = self.eta * (self.mass[fz] / rho0[fz]) ** (1.0 / self.dim)
+            self._rho_frozen = rho0
+            fz = self._frozen
+            self._h[fz] = self.eta * (self._mass[fz] / rho0[fz]) ** (1.0 / self.dim)
 
     # -------------------------------------------------------------- pair list
     def _rebuild_list(self, h_for_radius: np.ndarray) -> bool:
+        """Re-sort the particles into cell order and build the pair list."""
         radius = (1.0 + self.scheme.skin) * self.support * h_for_radius
-        offsets, neigh, status = build_pair_list(
-            self.pos, radius, self.box_lo, self.box_hi, self.periodic)
+        perm = cell_order(self._pos, radius, self.box_lo, self.box_hi, self.periodic)
+        if self.reorder and not np.array_equal(perm, np.arange(self.n)):
+            self._permute(perm)
+            radius = radius[perm]
+        (self.offsets, self.neigh, self.designated_end, self.slab_start, self.slab_members,
+         self.n_colours, status) = build_pair_list(self._pos, radius, self.box_lo,
+                                                   self.box_hi, self.periodic)
         if status != STATUS_OK:
             return False
-        self.offsets, self.neigh = offsets, neigh
         self.list_radius = radius
-        self.pos_ref = self.pos.copy()
+        self.pos_ref = self._pos.copy()
         self.list_rebuilds += 1
         return True
 
-    def _h_cap(self) -> bool:
-        return list_capacity(self.pos, self.pos_ref, self.list_radius, self.support,
-                             self.box_lo, self.box_hi, self.periodic, self.h,
-                             self.active, self.h_cap)
+    def _list_covers(self) -> bool:
+        return list_capacity(self._pos, self.pos_ref, self.list_radius, self.support,
+                             self.box_lo, self.box_hi, self.periodic, self._h,
+                             self._active, self._h_cap)
 
-    def _density(self, e_state: np.ndarray, vel_for_div: np.ndarray) -> str:
+    def _density(self, predicted: bool, extrapolate: bool) -> str:
         """Solve h and the density sums (weights ``xw`` already formed).
 
-        Rebuilds the pair list when it no longer covers the predicted h, and
-        again when a root lies beyond it. Ends with the thermodynamic state.
+        ``predicted`` takes the predicted velocities and evolved variable
+        (a step) instead of the stored ones; ``extrapolate`` lets the solver
+        accept its one-evaluation extrapolation (``solvers.sph.density``).
+        Rebuilds (and re-sorts) the pair list when it no longer covers the
+        predicted h, and again when a root lies beyond it. Ends with the
+        thermodynamic state.
         """
-        if not self._h_cap():
-            if not self._rebuild_list(self.h):
+        if not self._list_covers():
+            if not self._rebuild_list(self._h):
                 return BOX_TOO_SMALL
-            self._h_cap()
-        self._h_guess[:] = self.h
-        h_guess = self._h_guess
+            self._list_covers()
+        self._h_guess[:] = self._h
         for _attempt in range(4):
+            vel = self._v_pred if predicted else self._vel  # after any re-sort
             fails, beyond_count = _density.solve_density(
-                self.pos, vel_for_div, self.mass, self.xw, self.h, self.h_cap,
-                self.frozen, self.offsets, self.neigh, self.kid, self.dim, self.eta,
+                self._pos, vel, self._mass, self._xw, self._h, self._h_cap,
+                self._frozen, self.offsets, self.neigh, self.kid, self.dim, self.eta,
                 self.box_lo, self.box_hi, self.periodic, self._h_tolerance,
-                self._h_max_iterations, self.use_balsara, self.rho,
-                self.drho_dh, self.y, self.dy_dh, self.divv, self.curlv, self.nngb,
-                self.hstatus, self.h_iterations)
+                self._h_max_iterations, self.use_balsara, extrapolate, self._rho,
+                self._drho_dh, self._y, self._dy_dh, self._divv, self._curlv, self._nngb,
+                self._hstatus, self._h_iterations)
             if beyond_count == 0:
                 break
-            beyond = self.hstatus == _density.H_BEYOND_LIST
+            beyond = self._hstatus == _density.H_BEYOND_LIST
             # The root lies outside the list: widen it and solve again.
-            grown = np.where(beyond, 1.5 * self.h, np.maximum(self.h, h_guess))
-            self.h[:] = np.where(beyond, grown, h_guess)
+            h_guess = self._h_guess
+            grown = np.where(beyond, 1.5 * self._h, np.maximum(self._h, h_guess))
+            self._h[:] = np.where(beyond, grown, h_guess)
             if not self._rebuild_list(grown):
                 return BOX_TOO_SMALL
-            self._h_cap()
+            self._list_covers()
         else:
             return H_FAILURE
         self.h_failures += int(fails)
-        self._thermodynamics(e_state)
+        self._thermodynamics(self._e_pred if predicted else self._e)
         return OK
 
     def _weights(self) -> None:
-        particle_weights(self.smooth_pressure, self.evolve_entropy, self.gamma, self.mass,
-                         self.e, self.xw)
+        particle_weights(self.smooth_pressure, self.evolve_entropy, self.gamma, self._mass,
+                         self._e, self._xw)
 
     def _thermodynamics(self, e_state: np.ndarray) -> None:
         after_density(self.smooth_pressure, self.evolve_entropy, self.gamma, self.dim,
-                      self.mass, self.xw, e_state, self.h, self.rho, self.drho_dh, self.y,
-                      self.dy_dh, self.frozen, self.rho_frozen, self.pressure,
-                      self.q_factor, self.c_corr, self.f_gradh, self.sound_speed,
-                      self.use_balsara, self.divv, self.curlv, self.balsara,
-                      self._conductivity, self.u_spec)
+                      self._mass, self._xw, e_state, self._h, self._rho, self._drho_dh, self._y,
+                      self._dy_dh, self._frozen, self._rho_frozen, self._pressure,
+                      self._q_factor, self._c_corr, self._f_gradh, self._sound_speed,
+                      self.use_balsara, self._divv, self._curlv, self._balsara,
+                      self._conductivity, self._u_spec)
 
     # ------------------------------------------------------------------ forces
-    def _forces(self, vel: np.ndarray) -> None:
-        compute_forces(self.pos, vel, self.mass, self.xw, self.rho, self.h,
-                       self.q_factor, self.c_corr, self.f_gradh, self.sound_speed,
-                       self.balsara, self.active, self.offsets, self.neigh, self.kid,
-                       self.dim, self.box_lo, self.box_hi, self.periodic,
+    def _forces(self, predicted: bool) -> None:
+        compute_forces(self._pos, self._v_pred if predicted else self._vel, self._mass,
+                       self._xw, self._rho, self._h,
+                       self._q_factor, self._c_corr, self._f_gradh, self._sound_speed,
+                       self._balsara, self._active, self.offsets, self.designated_end,
+                       self.neigh, self.slab_start, self.slab_members, self.n_colours,
+                       self.kid, self.dim, self.box_lo, self.box_hi, self.periodic,
                        self._alpha, self._beta, self._viscosity,
-                       self.u_spec, self.pressure, self._alpha_u, self._conductivity,
-                       self.acc, self.du_thermo, self.du_visc, self.drho_dt, self.vsig)
+                       self._u_spec, self._pressure, self._alpha_u, self._conductivity,
+                       self._acc, self._du_thermo, self._du_visc, self._drho_dt, self._vsig)
 
     def _end(self, half_dt: float) -> None:
-        end_step(half_dt, self.evolve_entropy, self.gamma, self.mass, self.rho,
-                 self.du_thermo, self.du_visc, self.de_dt, self.du_dt, self.acc, self.gravity,
-                 self.vel, self.e, self.active)
+        end_step(half_dt, self.evolve_entropy, self.gamma, self._mass, self._rho,
+                 self._du_thermo, self._du_visc, self._de_dt, self._du_dt, self._acc, self.gravity,
+                 self._vel, self._e, self._active)
 
     def _timestep_and_health(self) -> str:
-        self.dt, code = health_and_timestep(self.active, self.vsig, self.h, self.acc,
-                                            self.e, self.pressure, self._courant)
+        self.dt, code = health_and_timestep(self._active, self._vsig, self._h, self._acc,
+                                            self._e, self._pressure, self._courant)
         status = _HEALTH[int(code)]
         if status == OK and not (self.dt > 1e-14 * max(1.0, self.time)):
             return TIMESTEP_COLLAPSE
         return status
+
+    @contextmanager
+    def _threads(self):
+        """One numba thread for runs below ``serial_below`` particles."""
+        before = numba.get_num_threads()
+        serial = self.n < self.serial_below and before > 1
+        if serial:
+            numba.set_num_threads(1)
+        try:
+            yield
+        finally:
+            if serial:
+                numba.set_num_threads(before)
 
     def initialise(self) -> str:
         """Compute h, densities, the evolved variable and the first forces.
@@ -244,25 +288,29 @@ class SPHSimulation:
         ValueError
             If a periodic period is shorter than two kernel supports.
         """
-        if not self._rebuild_list(self.h):
+        with self._threads():
+            return self._initialise()
+
+    def _initialise(self) -> str:
+        if not self._rebuild_list(self._h):
             raise ValueError("periodic box shorter than two kernel supports; "
                              "use more particles or a larger box")
         # The first density needs weights, and pressure-energy ones need u.
-        self.e[:] = self._u_initial
+        self._e[:] = self._u_initial
         self._weights()
-        status = self._density(self.e, self.vel)
+        status = self._density(predicted=False, extrapolate=False)
         if status != OK:
             return status
         evolved_from_internal_energy(self.evolve_entropy, self.gamma, self._u_initial,
-                                     self.rho, self.e)
+                                     self._rho, self._e)
         if self.formulation.resmooths_at_start:  # weights from A, not u: smooth again
             self._weights()
-            status = self._density(self.e, self.vel)
+            status = self._density(predicted=False, extrapolate=False)
             if status != OK:
                 return status
         else:  # the state variable changed from u to A (or stayed u)
-            self._thermodynamics(self.e)
-        self._forces(self.vel)
+            self._thermodynamics(self._e)
+        self._forces(predicted=False)
         self._end(0.0)
         self._initialised = True
         return self._timestep_and_health()
@@ -280,15 +328,18 @@ class SPHSimulation:
             status = self.initialise()
             if status != OK:
                 return status
-        dt = min(self.dt, dt_max)
+        with self._threads():
+            return self._step(min(self.dt, dt_max))
+
+    def _step(self, dt: float) -> str:
         begin_step(dt, self.dim, self.smooth_pressure, self.evolve_entropy, self.gamma,
-                   self.pos, self.vel, self.acc, self.e, self.de_dt, self.h, self.drho_dt,
-                   self.rho, self.mass, self.active, self.box_lo, self.box_hi, self.periodic,
-                   self.v_pred, self.e_pred, self.xw)
-        status = self._density(self.e_pred, self.v_pred)
+                   self._pos, self._vel, self._acc, self._e, self._de_dt, self._h, self._drho_dt,
+                   self._rho, self._mass, self._active, self.box_lo, self.box_hi, self.periodic,
+                   self._v_pred, self._e_pred, self._xw)
+        status = self._density(predicted=True, extrapolate=self.extrapolate_h)
         if status != OK:
             return status
-        self._forces(self.v_pred)
+        self._forces(predicted=True)
         self._end(0.5 * dt)
         self.time += dt
         self.steps += 1
@@ -333,7 +384,8 @@ class SPHSimulation:
         if not self._initialised:
             return self.initialise()
         self._weights()
-        return self._density(self.e, self.vel)
+        with self._threads():
+            return self._density(predicted=False, extrapolate=False)
 
     # ------------------------------------------------------------- diagnostics
     def rates(self) -> dict[str, np.ndarray]:
@@ -354,27 +406,27 @@ class SPHSimulation:
             if status != OK:
                 raise ValueError(f"cannot evaluate rates: initial state is {status}")
         return {
-            "acceleration": self.acc[:, : self.dim].copy(),
-            "du_dt": self.du_dt.copy(),
-            "du_visc_dt": self.du_visc / self.mass,
-            "de_dt": self.de_dt.copy(),
-            "drho_dt": self.drho_dt.copy(),
+            "acceleration": self._original(self._acc[:, : self.dim]),
+            "du_dt": self._original(self._du_dt),
+            "du_visc_dt": self._original(self._du_visc / self._mass),
+            "de_dt": self._original(self._de_dt),
+            "drho_dt": self._original(self._drho_dt),
         }
 
     def positions(self) -> np.ndarray:
-        """Positions, shape (N, dim) (a view of the state)."""
-        return self.pos[:, : self.dim]
+        """Positions, shape (N, dim), in the caller's particle order (a new array)."""
+        return self._original(self._pos[:, : self.dim])
 
     def velocities(self) -> np.ndarray:
-        """Velocities, shape (N, dim) (a view of the state)."""
-        return self.vel[:, : self.dim]
+        """Velocities, shape (N, dim), in the caller's particle order (a new array)."""
+        return self._original(self._vel[:, : self.dim])
 
     def internal_energy(self) -> np.ndarray:
         """Specific internal energy implied by the formulation's state (a new array)."""
         out = np.empty(self.n)
         specific_internal_energy(self.smooth_pressure, self.evolve_entropy, self.gamma,
-                                 self.e, self.rho, self.y, out)
-        return out
+                                 self._e, self._rho, self._y, out)
+        return self._original(out)
 
     def totals(self, mask: np.ndarray | None = None) -> dict:
         """Total mass, momentum (vector) and energy of the particles in ``mask``.
@@ -382,23 +434,25 @@ class SPHSimulation:
         Parameters
         ----------
         mask : ndarray of bool or None
-            Particles to include (default all).
+            Particles to include (default all), in the caller's order.
 
         Returns
         -------
         dict
             ``mass`` (float), ``momentum`` (ndarray, shape (dim,)), ``energy``
-            (float: kinetic plus thermal, minus m g.x with gravity).
+            (float: kinetic plus thermal, minus m g.x with gravity). The sums
+            run in the caller's particle order.
         """
-        m = self.mass if mask is None else self.mass[mask]
-        v = self.vel if mask is None else self.vel[mask]
-        u = self.internal_energy() if mask is None else self.internal_energy()[mask]
+        sel = slice(None) if mask is None else mask
+        m = self.mass[sel]
+        v = self.velocities()[sel]
+        u = self.internal_energy()[sel]
         energy = float(np.sum(0.5 * m * np.sum(v * v, axis=1) + m * u))
         if self.gravity.size:
-            x = self.pos if mask is None else self.pos[mask]
-            energy -= float(np.sum(m * (x @ self.gravity)))  # potential -m g.x
+            x = self.positions()[sel]
+            energy -= float(np.sum(m * (x @ self.gravity[: self.dim])))  # potential -m g.x
         return {
             "mass": float(np.sum(m)),
-            "momentum": np.sum(m[:, None] * v, axis=0)[: self.dim],
+            "momentum": np.sum(m[:, None] * v, axis=0),
             "energy": energy,
         }

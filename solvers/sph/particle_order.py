@@ -1,0 +1,92 @@
+"""The stepper's particle order and the caller's.
+
+:class:`solvers.sph.simulation.SPHSimulation` keeps its particles in cell
+order (x-major), re-sorted at every pair-list rebuild, so that the neighbours
+of a particle are close to it in memory. Every per-particle array is stored
+privately (``_rho``, ``_pos``, ...) in that internal order; ``_order[k]`` is
+the caller's index of internal particle ``k``. The public per-particle
+attributes (``rho``, ``pressure``, ``h``, ``mass`` and the diagnostic fields
+listed in ``FIELDS``) and accessors return new arrays in the caller's
+original order, so runners, scores and snapshots never see the internal one.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+FIELDS = {
+    "mass": "Particle masses.",
+    "h": "Smoothing lengths.",
+    "rho": "Mass densities (at the last density evaluation).",
+    "pressure": "Pressures.",
+    "e": "Evolved thermodynamic variable (u or A).",
+    "xw": "Particle weights x_i of the formulation.",
+    "y": "Smoothed weights y_i = sum_j x_j W_ij(h_i).",
+    "drho_dh": "d rho / dh at the returned h.",
+    "dy_dh": "d y / dh at the returned h.",
+    "nngb": "Neighbours inside the kernel support (self included).",
+    "hstatus": "Status of each smoothing-length solve (``solvers.sph.density``).",
+    "h_iterations": "Sum evaluations each smoothing-length solve used.",
+    "f_gradh": "Grad-h factors f_i.",
+    "c_corr": "Grad-h correction c_i of the pressure formulations.",
+    "q_factor": "P_i / y_i^2.",
+    "sound_speed": "Sound speeds.",
+    "balsara": "Balsara factors (1 where the switch is off).",
+    "vsig": "Largest pair signal velocity of each particle.",
+    "divv": "div v (empty unless the Balsara switch is on).",
+    "curlv": "|curl v| (empty unless the Balsara switch is on).",
+    "drho_dt": "Continuity rates.",
+    "de_dt": "Rates of the evolved variable.",
+    "du_dt": "Specific internal-energy rates.",
+    "acc": "Accelerations, shape (N, 3).",
+    "pos": "Positions, shape (N, 3) (unused axes zero).",
+    "vel": "Velocities, shape (N, 3).",
+    "frozen": "Boundary (fixed-state) particles.",
+    "active": "Particles that are evolved (not boundary).",
+}
+
+# Private per-particle arrays that carry state across steps and so follow
+# the reordering (scratch and outputs that every step recomputes follow it
+# too, which keeps them consistent for the accessors between steps).
+PRIVATE = ("_u_initial", "_h_guess", "_h_cap", "_rho_frozen", "_du_thermo", "_du_visc",
+           "_v_pred", "_e_pred", "_u_spec")
+
+
+class ParticleOrder:
+    """Mix-in: internal cell order with accessors in the caller's order."""
+
+    n: int
+    _order: np.ndarray
+
+    def _permute(self, perm: np.ndarray) -> None:
+        """Reorder every per-particle array by ``perm`` (internal k <- perm[k])."""
+        for name in tuple("_" + f for f in FIELDS) + PRIVATE:
+            arr = getattr(self, name)
+            if arr.shape[0] == self.n:  # empty placeholders stay empty
+                setattr(self, name, arr[perm])
+        self._order = self._order[perm]
+
+    def _original(self, arr: np.ndarray) -> np.ndarray:
+        """A new array with ``arr``'s rows in the caller's particle order."""
+        if arr.shape[0] != self.n:
+            return arr.copy()
+        out = np.empty_like(arr)
+        out[self._order] = arr
+        return out
+
+    def _internal(self, mask: np.ndarray) -> np.ndarray:
+        """A per-particle array given in the caller's order, in internal order."""
+        return np.asarray(mask)[self._order]
+
+
+def _accessor(name: str, doc: str) -> property:
+    private = "_" + name
+
+    def get(self) -> np.ndarray:
+        return self._original(getattr(self, private))
+
+    return property(get, doc=f"{doc} A new array in the caller's particle order.")
+
+
+for _name, _doc in FIELDS.items():
+    setattr(ParticleOrder, _name, _accessor(_name, _doc))
