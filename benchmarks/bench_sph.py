@@ -1,11 +1,18 @@
 """SPH speed benchmarks (run on demand: pytest benchmarks/bench_sph.py --benchmark-only).
 
-Serial targets on the 2-core reference machine: <= 1 us per particle per step
-in 2-d, <= 3 us in 3-d at about 50 neighbours; Sod N = 640 to t = 0.15 in
-<= 0.36 s. JIT compilation is excluded (warm-up before timing) and reported
-in ``extra_info``.
+Targets (issue 10), serial on a quiet 2-core machine: <= 40 ns per neighbour
+per step, as a mean over steps including pair-list rebuilds, in 2-d and 3-d,
+with the cubic spline (about 20 / 60 neighbours) and Wendland C6 at eta = 2;
+cost per particle flat within 1.5x from 4k to 1M particles; >= 1.8x on two
+threads at >= 64k particles. JIT compilation is excluded (warm-up before
+timing) and reported in ``extra_info``.
+
+``extra_info`` carries the fields of :class:`reports.performance.StepCost`,
+so ``hydroverify report --performance <benchmark JSON>`` plots these runs.
+``HYDROVERIFY_BENCH_1M=1`` adds the 1M-particle sizes (minutes each).
 """
 
+import os
 import time
 
 import numba
@@ -13,61 +20,65 @@ import numpy as np
 import pytest
 
 from problems.catalogue import get_problem
-from reports.runners.sph import run_case, warm_up
-from solvers.sph import ParticleSet, SchemeConfig, SPHSimulation
+from reports import performance as perf
+from reports.runners.sph import run_case
+from solvers.sph import SPHSimulation
+
+SIDES = {2: [64, 256], 3: [16, 40]}
+if os.environ.get("HYDROVERIFY_BENCH_1M"):
+    SIDES = {2: [64, 256, 1024], 3: [16, 40, 100]}
 
 
-def jittered_lattice(dim, side, seed=1):
-    rng = np.random.default_rng(seed)
-    grid = (np.indices((side,) * dim).reshape(dim, -1).T + 0.5) / side
-    grid = (grid + 0.05 / side * rng.standard_normal(grid.shape)) % 1.0
-    n = grid.shape[0]
-    return ParticleSet(grid, 0.1 * rng.standard_normal((n, dim)), np.full(n, 1.0 / n),
-                       np.ones(n), np.full(n, 1.2 / side), np.zeros(dim), np.ones(dim),
-                       np.ones(dim, dtype=bool), np.zeros(n, dtype=bool))
-
-
-@pytest.fixture(params=["serial", "parallel"])
+@pytest.fixture(params=[1, 2], ids=["serial", "threads2"])
 def threads(request):
+    if request.param > numba.config.NUMBA_NUM_THREADS:
+        pytest.skip("needs two numba threads")
+    return request.param
+
+
+CASES = [(dim, side, kernel, eta) for dim in (2, 3) for side in SIDES[dim]
+         for kernel, eta in (("cubic-spline", 1.2), ("wendland-c6", 2.0))]
+
+
+@pytest.mark.parametrize("dim, side, kernel, eta", CASES)
+def test_step_cost(benchmark, threads, dim, side, kernel, eta):
+    compile_s = perf.warm(dim)
     before = numba.get_num_threads()
-    numba.set_num_threads(1 if request.param == "serial" else numba.config.NUMBA_NUM_THREADS)
-    yield request.param
-    numba.set_num_threads(before)
-
-
-@pytest.mark.parametrize("dim, side", [(2, 64), (3, 20)])
-@pytest.mark.parametrize("formulation", ["density-energy", "pressure-entropy"])
-def test_step_cost(benchmark, threads, dim, side, formulation):
-    scheme = SchemeConfig(formulation=formulation)
-    compile_s = warm_up(scheme, dim, 5.0 / 3.0)
-    sim = SPHSimulation(jittered_lattice(dim, side), scheme, 5.0 / 3.0)
-    sim.initialise()
-    for _ in range(3):
+    numba.set_num_threads(threads)
+    try:
+        sim = SPHSimulation(perf.lattice_scene(dim, side), perf._scheme(kernel, eta),
+                            perf.GAMMA)
+        sim.serial_below = 0
+        sim.initialise()
         sim.step()
-    steps0, t0 = sim.steps, time.perf_counter()
-    benchmark.pedantic(sim.step, rounds=20, iterations=1)
+        rebuilds, t0, c0 = sim.list_rebuilds, time.perf_counter(), time.thread_time()
+        benchmark.pedantic(sim.step, rounds=10, iterations=1)
+        wall, cpu = time.perf_counter() - t0, time.thread_time() - c0
+    finally:
+        numba.set_num_threads(before)
     stats = benchmark.stats.stats
-    benchmark.extra_info.update({
-        "particles": sim.n, "threads": threads,
-        # The mean includes the steps that rebuild the pair list (the honest
-        # amortised cost); the minimum is a step that reuses it.
-        "us_per_particle_step_mean": stats.mean / sim.n * 1e6,
-        "us_per_particle_step_min": stats.min / sim.n * 1e6,
-        "mean_neighbours": float(sim.nngb.mean()),
-        "pair_list_entries_per_particle": sim.neigh.size / sim.n,
-        "h_iterations_mean": float(sim.h_iterations.mean()),
-        "compile_or_cache_load_seconds": compile_s,
-        "list_rebuilds": sim.list_rebuilds, "steps": sim.steps - steps0,
-        "wall_seconds": time.perf_counter() - t0,
-    })
+    ngb = float(np.mean(sim._nngb))
+    us_wall = stats.mean / sim.n * 1e6  # the mean includes the rebuilding steps
+    us_cpu = cpu / stats.rounds / sim.n * 1e6
+    benchmark.extra_info.update(perf.StepCost(
+        dim, kernel, eta, sim.n, threads, stats.rounds, us_cpu, us_wall, ngb,
+        1e3 * us_cpu / ngb, 1e3 * us_wall / ngb, sim.list_rebuilds - rebuilds,
+        sim.neigh.size / sim.n, float(np.mean(sim._h_iterations)),
+        float(os.getloadavg()[0])).as_dict())
+    benchmark.extra_info.update({"compile_or_cache_load_seconds": compile_s,
+                                 "wall_seconds": wall})
 
 
 @pytest.mark.parametrize("formulation", ["density-energy", "density-entropy",
                                          "pressure-entropy", "pressure-energy"])
 def test_sod_640(benchmark, threads, formulation):
-    problem = get_problem("sod")
-    result = benchmark.pedantic(run_case, args=(problem, formulation, 640),
-                                kwargs={"t_end": 0.15}, rounds=3, iterations=1)
+    before = numba.get_num_threads()
+    numba.set_num_threads(threads)
+    try:
+        result = benchmark.pedantic(run_case, args=(get_problem("sod"), formulation, 640),
+                                    kwargs={"t_end": 0.15}, rounds=3, iterations=1)
+    finally:
+        numba.set_num_threads(before)
     benchmark.extra_info.update({
         "threads": threads, "L1_density": result.errors["density"],
         "steps": result.steps, "run_wall_seconds": result.wall_seconds,

@@ -8,12 +8,14 @@ default_studies(full=False, contact=True) -> (list[study], list[str])
     study (:class:`reports.contact.ContactStudy`, at ``CONTACT_RESOLUTION``)
     unless ``contact`` is False, and the notes on what was skipped and why.
 build_report(studies, out, workers=None, scheduler=None, benchmarks=None,
-             notes=(), progress=True, title=...) -> Path
+             notes=(), progress=True, title=..., performance=False) -> Path
     Run the studies' unfinished cases into ``out/store`` (resumable), then
     write ``out/index.md`` with the summary of every case and each study's
     section (convergence and GCI tables, work–precision plots, profiles, the
-    contact comparison); ``out/data/cases.csv``, ``out/data/results.h5``
-    (one group per case) and ``out/environment.json``.
+    contact comparison) and the performance section (SPH step cost against
+    N, from a step-cost JSON when ``performance`` names one, from a quick
+    measured sweep when it is True, none when False); ``out/data/cases.csv``,
+    ``out/data/results.h5`` (one group per case) and ``out/environment.json``.
 
 Layout of ``out``: ``index.md``, ``plots/*.png``, ``tables/*.{md,csv,tex}``,
 ``data/``, ``store/`` (per-case HDF5 files; a re-run skips finished cases).
@@ -101,8 +103,27 @@ def _write_cases_csv(cases, path: Path) -> None:
                        + [errs.get(k, "") for k in err_cols])
 
 
+def _performance(out: Path, source) -> str:
+    """The performance section, from a step-cost JSON or a quick measured sweep."""
+    from reports import performance as perf
+    from reports.render.performance import performance_section
+
+    if source is True:
+        t0 = time.perf_counter()
+        records = perf.sweep()
+        perf.write_json(records, out / "data" / "performance.json")
+        label = (f"a quick sweep run by this report ({time.perf_counter() - t0:.1f} s, "
+                 "data/performance.json); `python -m benchmarks.sph_scaling` measures "
+                 "more sizes and repeats")
+    else:
+        records = perf.read_json(source)
+        label = f"`{Path(source).name}`"
+    return performance_section(records, out, label)
+
+
 def build_report(studies, out, workers=None, scheduler=None, benchmarks=None, notes=(),
-                 progress=True, title="hydroverify verification report") -> Path:
+                 progress=True, title="hydroverify verification report",
+                 performance=False) -> Path:
     """Run and write the report (see module notes); returns the index.md path."""
     from reports.render.sections import summary_tables, work_precision_section, write_table
 
@@ -150,6 +171,8 @@ def build_report(studies, out, workers=None, scheduler=None, benchmarks=None, no
     elif benchmarks:
         text.append(f"## Benchmarks\n\n`{benchmarks}` holds no benchmark with an error "
                     "metric in `extra_info`.\n")
+    if performance:
+        text.append(_performance(out, performance))
     text.append("## Environment\n\n```json\n" + json.dumps(prov, indent=2, sort_keys=True)
                 + "\n```\n")
     text.append(f"Report written in {time.perf_counter() - t0:.1f} s.\n")

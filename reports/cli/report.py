@@ -27,6 +27,12 @@ def register(subparsers) -> None:
                      help="pytest-benchmark JSON to fold into the work-precision view")
     rep.add_argument("--no-contact", action="store_true",
                      help="skip the formulations-at-contacts comparison")
+    perf = rep.add_mutually_exclusive_group()
+    perf.add_argument("--performance", default=None, metavar="FILE",
+                      help="step-cost JSON (python -m benchmarks.sph_scaling --json FILE) "
+                      "for the performance section instead of the quick sweep")
+    perf.add_argument("--no-performance", action="store_true",
+                      help="skip the performance section (and its quick sweep)")
     rep.set_defaults(func=cmd_report)
 
 
@@ -44,12 +50,15 @@ def cmd_report(args) -> int:
         studies, notes = default_studies(full=args.full, contact=not args.no_contact)
     if args.from_benchmarks and not Path(args.from_benchmarks).is_file():
         raise ValueError(f"--from-benchmarks: no such file {args.from_benchmarks!r}")
+    if args.performance and not Path(args.performance).is_file():
+        raise ValueError(f"--performance: no such file {args.performance!r}")
+    performance = False if args.no_performance else (args.performance or True)
     out = Path(args.out)
     if args.fresh and (out / "store").exists():
         shutil.rmtree(out / "store")
     index = build_report(studies, out, workers=args.workers, scheduler=args.scheduler,
                          benchmarks=args.from_benchmarks, notes=notes,
-                         progress=not args.no_progress)
+                         progress=not args.no_progress, performance=performance)
     _print_summary(index)
     print(f"wrote {index}")
     return 0

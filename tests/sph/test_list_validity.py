@@ -25,6 +25,15 @@ def test_relative_displacement_bounds_every_pair(seed):
     assert max_relative_displacement(bulk, ref, lo, hi, per) < 1e-12
 
 
+def _r2(sim, i, js):
+    """Squared minimal-image distances from internal particle i to js."""
+    d = sim._pos[js] - sim._pos[i]
+    per = sim.periodic
+    length = sim.box_hi - sim.box_lo
+    d[:, per] -= length[per] * np.rint(d[:, per] / length[per])
+    return np.sum(d * d, axis=1)
+
+
 def test_list_kept_across_steps_stays_complete():
     """After steps without a rebuild, the list still holds every interacting pair."""
     problem = get_problem("sod")
@@ -36,11 +45,22 @@ def test_list_kept_across_steps_stays_complete():
     for _ in range(60):
         before = sim.list_rebuilds
         sim.step()
-        radius = sim.support * sim.h
-        want_off, want = brute_force_pair_list(sim.pos, radius, sim.box_lo, sim.box_hi,
+        # The loops work in the stepper's internal (cell) order.
+        radius = sim.support * sim._h
+        want_off, want = brute_force_pair_list(sim._pos, radius, sim.box_lo, sim.box_hi,
                                                sim.periodic)
+        designated = set()
         for i in range(sim.n):
-            have = set(sim.neigh[sim.offsets[i]:sim.offsets[i + 1]].tolist())
-            assert set(want[want_off[i]:want_off[i + 1]].tolist()) <= have
+            row = sim.neigh[sim.offsets[i]:sim.offsets[i + 1]].tolist()
+            designated |= {(min(i, j), max(i, j))
+                           for j in sim.neigh[sim.offsets[i]:sim.designated_end[i]].tolist()}
+            cands = want[want_off[i]:want_off[i + 1]]
+            # every neighbour inside i's own kernel is in i's row (density) ...
+            inside = set(cands[_r2(sim, i, cands) < radius[i] ** 2].tolist())
+            assert inside <= set(row)
+        # ... and every interacting pair is designated once (forces).
+        pairs = {(min(i, int(j)), max(i, int(j))) for i in range(sim.n)
+                 for j in want[want_off[i]:want_off[i + 1]]}
+        assert pairs <= designated
         reused += sim.list_rebuilds == before
     assert reused > 10  # the check covered steps that kept an old list

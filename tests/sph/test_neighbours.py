@@ -1,12 +1,14 @@
 """The cell-list pair list against the O(N^2) brute-force search.
 
 ``build_pair_list`` must return, row by row, exactly the set of ``j != i``
-with ``|r_ij| < max(R_i, R_j)`` (minimal image along periodic axes) that
-``brute_force_pair_list`` returns, in 1, 2 and 3 dimensions, for periodic,
-open and mixed boxes, random per-particle radii, random, clustered and
-lattice positions (pairs exactly at the radius included), and whether the
-radius is small or large against the box. Rows are compared as sorted
-sets; the CSR offsets must agree exactly.
+with ``|r_ij| < R_i`` (minimal image along periodic axes), and designate
+every pair of the symmetric rule ``|r_ij| < max(R_i, R_j)`` that
+``brute_force_pair_list`` returns exactly once, first in its row, in 1, 2
+and 3 dimensions, for periodic, open and mixed boxes, random per-particle
+radii, random, clustered and lattice positions (pairs exactly at the radius
+included), and whether the radius is small or large against the box. Every
+designated pair joins particles at most ``SLAB_SPLIT`` force slabs apart
+(cyclically along a periodic x), the property the coloured force loop needs.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from solvers.sph.cells import SLAB_SPLIT
 from solvers.sph.neighbours import (
     MAX_CELLS_PER_PARTICLE,
     STATUS_BOX_TOO_SMALL,
@@ -49,14 +52,49 @@ def _rows(offsets, neigh):
     return [np.sort(neigh[offsets[i]:offsets[i + 1]]) for i in range(offsets.size - 1)]
 
 
+def _own_rows(pos, radius, box_lo, box_hi, periodic):
+    """Row sets ``{j != i : r_ij < R_i}`` from numpy distances."""
+    d = pair_separations(pos, box_lo, box_hi, periodic)
+    r2 = np.sum(d * d, axis=2)
+    want = (r2 < radius[:, None] ** 2) & ~np.eye(pos.shape[0], dtype=bool)
+    return [np.flatnonzero(row) for row in want]
+
+
+def _slab_of(slab_start, slab_members, n):
+    slab = np.empty(n, dtype=np.int64)
+    for s in range(slab_start.size - 1):
+        slab[slab_members[slab_start[s]:slab_start[s + 1]]] = s
+    return slab
+
+
 def assert_same_pairs(pos, radius, box_lo, box_hi, periodic):
     p3, lo, hi, per = _as3(pos, box_lo, box_hi, periodic)
-    off, nb, status = build_pair_list(p3, radius, lo, hi, per)
+    off, nb, des, slab_start, slab_members, colours, status = build_pair_list(
+        p3, radius, lo, hi, per)
     assert status == STATUS_OK
-    off_ref, nb_ref = brute_force_pair_list(p3, radius, lo, hi, per)
-    np.testing.assert_array_equal(off, off_ref)
-    for i, (row, ref) in enumerate(zip(_rows(off, nb), _rows(off_ref, nb_ref))):
+    n = pos.shape[0]
+    for i, (row, ref) in enumerate(zip(_rows(off, nb), _own_rows(pos, radius, box_lo,
+                                                                 box_hi, periodic))):
         np.testing.assert_array_equal(row, ref, err_msg=f"row {i}")
+    # Designated entries: each symmetric pair exactly once.
+    off_ref, nb_ref = brute_force_pair_list(p3, radius, lo, hi, per)
+    want = {(min(i, int(j)), max(i, int(j))) for i in range(n)
+            for j in nb_ref[off_ref[i]:off_ref[i + 1]]}
+    got = [(min(i, int(j)), max(i, int(j))) for i in range(n) for j in nb[off[i]:des[i]]]
+    assert len(got) == len(set(got)) and set(got) == want
+    assert np.all((off[:-1] <= des) & (des <= off[1:]))
+    # The slabs partition the particles; pairs stay within SLAB_SPLIT slabs.
+    assert np.array_equal(np.sort(slab_members), np.arange(n))
+    slab = _slab_of(slab_start, slab_members, n)
+    n_slabs = slab_start.size - 1
+    assert colours == 2 * SLAB_SPLIT + 1
+    if per[0] and n_slabs > 1:
+        assert n_slabs % colours == 0
+    for i, j in got:
+        gap = abs(slab[i] - slab[j])
+        if per[0]:
+            gap = min(gap, n_slabs - gap)
+        assert gap <= SLAB_SPLIT, (i, j, slab[i], slab[j])
     return off, nb
 
 
@@ -102,12 +140,11 @@ def test_pair_list_equals_brute_force(problem):
 
 
 @given(problem=pair_problems())
-def test_pair_list_is_symmetric_and_excludes_self(problem):
+def test_pair_list_rows_exclude_self_and_duplicates(problem):
     pos, radius, box_lo, box_hi, periodic = problem
     p3, lo, hi, per = _as3(pos, box_lo, box_hi, periodic)
-    off, nb, _ = build_pair_list(p3, radius, lo, hi, per)
+    off, nb = build_pair_list(p3, radius, lo, hi, per)[:2]
     pairs = {(i, int(j)) for i in range(pos.shape[0]) for j in nb[off[i]:off[i + 1]]}
-    assert all((j, i) in pairs for i, j in pairs)
     assert all(i != j for i, j in pairs)
     assert len(pairs) == nb.size  # no duplicates within a row
 
@@ -117,7 +154,7 @@ def test_pair_list_matches_numpy_distances(problem):
     """An independent brute force in numpy (the rule, not the solver's loop)."""
     pos, radius, box_lo, box_hi, periodic = problem
     p3, lo, hi, per = _as3(pos, box_lo, box_hi, periodic)
-    off, nb, _ = build_pair_list(p3, radius, lo, hi, per)
+    off, nb = build_pair_list(p3, radius, lo, hi, per)[:2]
     d = pair_separations(pos, box_lo, box_hi, periodic)
     r2 = np.sum(d * d, axis=2)
     rr = np.maximum(radius[:, None], radius[None, :])
@@ -125,7 +162,7 @@ def test_pair_list_matches_numpy_distances(problem):
     got = np.zeros_like(want)
     for i in range(pos.shape[0]):
         got[i, nb[off[i]:off[i + 1]]] = True
-    np.testing.assert_array_equal(got, want)
+    np.testing.assert_array_equal(got | got.T, want)  # the rows hold every pair
 
 
 @pytest.mark.parametrize("n, lo, length, k, periodic", [
@@ -199,15 +236,15 @@ def test_asymmetric_radii_use_the_larger_one():
     pos = np.array([[0.0, 0.0], [0.3, 0.0]])
     off, nb = assert_same_pairs(pos, np.array([0.5, 0.1]), np.zeros(2), np.ones(2),
                                 np.array([False, False]))
-    assert list(nb) == [1, 0]
+    assert list(nb) == [1]  # only particle 0's radius reaches: one row holds the pair
 
 
 def test_box_too_small_is_reported():
     pos = np.array([[0.1], [0.2], [0.7]])
     p3, lo, hi, per = _as3(pos, np.zeros(1), np.ones(1), np.array([True]))
-    _, _, status = build_pair_list(p3, np.full(3, 0.6), lo, hi, per)
+    status = build_pair_list(p3, np.full(3, 0.6), lo, hi, per)[-1]
     assert status == STATUS_BOX_TOO_SMALL
-    _, _, status = build_pair_list(p3, np.full(3, 0.5), lo, hi, per)
+    status = build_pair_list(p3, np.full(3, 0.5), lo, hi, per)[-1]
     assert status == STATUS_OK
 
 

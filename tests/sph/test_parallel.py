@@ -1,11 +1,15 @@
 """Serial and parallel runs of the SPH core give identical results.
 
-Every compiled loop gathers each particle's sums over its own pair-list row
-in a fixed order, and the pair list itself is written row by row, so the
-thread count cannot change any floating-point operation: results with one
-and with two numba threads are compared for *bitwise* equality
-(``np.array_equal``, tolerance 0), for the pair list, smoothing lengths,
-densities, all rates, and the state after a few KDK steps.
+The density loop gathers each particle's sums over its own pair-list row in
+a fixed order; the symmetric force loop adds each pair to both particles,
+one colour of slabs at a time, each slab's rows in order, so its sums are
+formed in the same order whatever the thread count; the pair list is written
+row by row. The thread count therefore cannot change any floating-point
+operation: results with one and with two numba threads are compared for
+*bitwise* equality (``np.array_equal``, tolerance 0), for the pair list,
+smoothing lengths, densities, all rates, and the state after a few KDK
+steps. The runs set ``serial_below = 0`` so that small scenes really run on
+two threads, and one scene is large enough for many force slabs per colour.
 """
 
 from __future__ import annotations
@@ -16,8 +20,9 @@ import pytest
 from hypothesis import given, settings
 
 from solvers.sph.formulations import FORMULATIONS
+from solvers.sph.scheme import SchemeConfig
 from solvers.sph.simulation import OK, SPHSimulation
-from tests.sph.helpers import Scene, scenes
+from tests.sph.helpers import Scene, lattice, make_particle_set, scenes
 
 FORMS = sorted(FORMULATIONS)
 
@@ -25,7 +30,8 @@ pytestmark = pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2,
                                 reason="needs at least 2 numba threads")
 
 FIELDS = ("h", "rho", "drho_dh", "y", "dy_dh", "nngb", "hstatus", "pressure",
-          "f_gradh", "c_corr", "balsara", "vsig", "offsets", "neigh")
+          "f_gradh", "c_corr", "balsara", "vsig", "offsets", "neigh", "designated_end",
+          "slab_start", "slab_members")
 
 
 def _run(threads, pset, scheme, gamma, steps):
@@ -33,13 +39,15 @@ def _run(threads, pset, scheme, gamma, steps):
     numba.set_num_threads(threads)
     try:
         sim = SPHSimulation(pset, scheme, gamma)
+        sim.serial_below = 0  # two threads even for a small scene
         out = dict(sim.rates())
         out.update({name: np.array(getattr(sim, name)) for name in FIELDS})
         for _ in range(steps):
             assert sim.step() == OK
         if steps:
-            out.update(pos=sim.pos.copy(), vel=sim.vel.copy(), e=sim.e.copy(),
-                       acc_end=sim.acc.copy(), dt=np.array(sim.dt))
+            out.update(pos=sim.pos, vel=sim.vel, e=sim.e, acc_end=sim.acc,
+                       dt=np.array(sim.dt), order=sim._order.copy(),
+                       slabs=np.array(sim.slab_start.size - 1))
         return out
     finally:
         numba.set_num_threads(before)
@@ -68,3 +76,24 @@ def test_kdk_steps_bitwise_identical_with_one_and_two_threads(formulation):
     scene = Scene(dim=3, periodic=(True, True, False), kernel="cubic-spline", seed=7,
                   jitter=0.25, open_side=4)
     assert_serial_equals_parallel(scene, formulation, steps=2, viscosity=True)
+
+
+@pytest.mark.parametrize("formulation", ["density-energy", "pressure-entropy"])
+def test_many_force_slabs_bitwise_identical_with_one_and_two_threads(formulation):
+    # 2-d periodic 40 x 40 jittered lattice with fast random velocities: at
+    # least two force slabs per colour, and steps that re-sort the particles
+    # and rebuild the list.
+    rng = np.random.default_rng(3)
+    side = 40
+    pos = (lattice([side, side], np.zeros(2), np.ones(2))
+           + rng.uniform(-0.3, 0.3, size=(side * side, 2)) / side) % 1.0
+    n = pos.shape[0]
+    pset = make_particle_set(pos, rng.uniform(-1.0, 1.0, size=(n, 2)),
+                             np.full(n, 1.0 / n), rng.uniform(1.0, 2.0, size=n),
+                             np.full(n, 1.3 / side), np.zeros(2), np.ones(2), (True, True))
+    scheme = SchemeConfig(formulation=formulation, viscosity=True)
+    serial = _run(1, pset, scheme, 5.0 / 3.0, 8)
+    parallel = _run(2, pset, scheme, 5.0 / 3.0, 8)
+    assert serial["slabs"] >= 2 * 5
+    for name in serial:
+        np.testing.assert_array_equal(parallel[name], serial[name], err_msg=name)
