@@ -36,7 +36,7 @@ import numpy as np
 from numba import njit, prange
 
 from solvers.sph.kernels import inverse_power, kernel_support, kernel_w_dw, kernel_w_dw_d2w
-from solvers.sph.neighbours import separation
+from solvers.sph.neighbours import minimal_image, separation
 
 H_OK = 0
 H_NOT_CONVERGED = 1
@@ -135,9 +135,15 @@ def _model_sums(i, h, pos, vel, mass, xw, offsets, neigh, kid, dim, box_len, per
     gap = np.inf
     g0 = hd * hinv
     dv = ddv = cx = dcx = cy = dcy = cz = dcz = 0.0
+    lx, ly, lz = box_len[0], box_len[1], box_len[2]
+    per_x, per_y, per_z = periodic[0], periodic[1], periodic[2]
+    xi, yi, zi = pos[i, 0], pos[i, 1], pos[i, 2]
     for k in range(offsets[i], offsets[i + 1]):
         j = neigh[k]
-        dx, dy_, dz, r2 = separation(pos, i, pos, j, box_len, periodic)
+        dx = minimal_image(xi - pos[j, 0], lx, per_x)
+        dy_ = minimal_image(yi - pos[j, 1], ly, per_y)
+        dz = minimal_image(zi - pos[j, 2], lz, per_z)
+        r2 = dx * dx + dy_ * dy_ + dz * dz
         edge = abs(r2 - rmax2)
         if edge < gap:
             gap = edge
@@ -157,8 +163,9 @@ def _model_sums(i, h, pos, vel, mass, xw, offsets, neigh, kid, dim, box_len, per
         d2y += xw[j] * d2wdh2
         nn += 1.0
         if want_extras and r2 > 0.0:
-            g = mass[j] * dw * g0 / r
-            dg = -mass[j] * ((dim + 1) * dw + q * d2w) * g0 * hinv / r
+            mr = mass[j] * g0 / r
+            g = mr * dw
+            dg = -mr * ((dim + 1) * dw + q * d2w) * hinv
             vx = vel[i, 0] - vel[j, 0]
             vy = vel[i, 1] - vel[j, 1]
             vz = vel[i, 2] - vel[j, 2]

@@ -22,8 +22,7 @@ the pressure-difference signal velocity v_sig,u = sqrt(|P_i - P_j| / rho_bar_ij)
     dU_i  += m_i sum_j m_j alpha_u v_sig,u (u_i - u_j) / rho_bar_ij * dWbar_ij/dr
 
 (dWbar/dr < 0, so heat flows from the hotter particle; the pair terms are
-antisymmetric and conserve energy exactly). Each pair term is evaluated with the same operand order
-from both sides so that momentum is conserved to round-off.
+antisymmetric and conserve energy exactly).
 
 The loop is symmetric: each pair is evaluated once, from the one row that
 designates it (``solvers.sph.neighbours``), and its terms are added to both
@@ -41,7 +40,7 @@ import numpy as np
 from numba import njit, prange
 
 from solvers.sph.kernels import inverse_power, kernel_support, kernel_w_dw
-from solvers.sph.neighbours import separation
+from solvers.sph.neighbours import minimal_image
 
 
 @njit(cache=True)
@@ -49,8 +48,16 @@ def _row(i, pos, vel, mass, xw, rho, h, q_factor, c_corr, sound_speed, balsara, 
          offsets, designated_end, neigh, kid, dim, box_len, periodic, alpha, beta,
          use_viscosity, u_spec, pressure, alpha_u, use_conductivity, acc, du_thermo,
          du_visc, drho_dt, vsig_max) -> None:
-    """Add the terms of row ``i``'s designated pairs to both particles."""
+    """Add the terms of row ``i``'s designated pairs to both particles.
+
+    Everything of ``i`` is read once into locals: the loop also writes to
+    particle j's outputs, after which the compiler must reload any array.
+    """
     support = kernel_support(kid)
+    lx, ly, lz = box_len[0], box_len[1], box_len[2]
+    px, py, pz = periodic[0], periodic[1], periodic[2]
+    xi_, yi_, zi_ = pos[i, 0], pos[i, 1], pos[i, 2]
+    vxi, vyi, vzi = vel[i, 0], vel[i, 1], vel[i, 2]
     ax = 0.0
     ay = 0.0
     az = 0.0
@@ -65,23 +72,33 @@ def _row(i, pos, vel, mass, xw, rho, h, q_factor, c_corr, sound_speed, balsara, 
     mi = mass[i]
     qi = q_factor[i]
     ci = c_corr[i]
+    cs_i = sound_speed[i]
+    rho_i = rho[i]
+    bal_i = balsara[i]
     act_i = active[i]
+    p_i = pressure[i] if use_conductivity else 0.0
+    u_i = u_spec[i] if use_conductivity else 0.0
     for k in range(offsets[i], designated_end[i]):
         j = neigh[k]
         if not (act_i or active[j]):
             continue
-        dx, dy, dz, r2 = separation(pos, i, pos, j, box_len, periodic)
-        rj2 = (support * h[j]) ** 2
+        dx = minimal_image(xi_ - pos[j, 0], lx, px)
+        dy = minimal_image(yi_ - pos[j, 1], ly, py)
+        dz = minimal_image(zi_ - pos[j, 2], lz, pz)
+        r2 = dx * dx + dy * dy + dz * dz
+        hj = h[j]
+        rj2 = (support * hj) ** 2
         if (r2 >= ri2 and r2 >= rj2) or r2 == 0.0:
             continue
         r = np.sqrt(r2)
+        rinv = 1.0 / r
         dwi = 0.0
         if r2 < ri2:
             _, dw = kernel_w_dw(kid, dim, r * hi_inv)
             dwi = dw * hid
         dwj = 0.0
         if r2 < rj2:
-            hj_inv = 1.0 / h[j]
+            hj_inv = 1.0 / hj
             _, dw = kernel_w_dw(kid, dim, r * hj_inv)
             dwj = dw * inverse_power(hj_inv, dim) * hj_inv
         xj = xw[j]
@@ -90,46 +107,47 @@ def _row(i, pos, vel, mass, xw, rho, h, q_factor, c_corr, sound_speed, balsara, 
         term_i = qi * (xx - ci * xi * mj) * dwi
         term_j = q_factor[j] * (xx - c_corr[j] * xj * mi) * dwj
         pair = term_i + term_j
-        vx = vel[i, 0] - vel[j, 0]
-        vy = vel[i, 1] - vel[j, 1]
-        vz = vel[i, 2] - vel[j, 2]
-        vdr = (vx * dx + vy * dy + vz * dz) / r
-        dU += term_i * vdr
-        du_thermo[j] += term_j * vdr
-        drho += mj * dwi * vdr
-        drho_dt[j] += mi * dwj * vdr
+        vdr = ((vxi - vel[j, 0]) * dx + (vyi - vel[j, 1]) * dy
+               + (vzi - vel[j, 2]) * dz) * rinv
+        cs_j = sound_speed[j]
         heat = 0.0
         if vdr < 0.0:
-            vsig = sound_speed[i] + sound_speed[j] - beta * vdr
+            vsig = cs_i + cs_j - beta * vdr
             if use_viscosity:
-                pi_ij = (-0.5 * alpha * vsig * vdr / (0.5 * (rho[i] + rho[j]))
-                         * 0.5 * (balsara[i] + balsara[j]))
+                pi_ij = (-0.5 * alpha * vsig * vdr / (0.5 * (rho_i + rho[j]))
+                         * 0.5 * (bal_i + balsara[j]))
                 visc = (mi * mj) * pi_ij * (0.5 * (dwi + dwj))
                 pair += visc
                 heat = 0.5 * visc * vdr
         else:
-            vsig = sound_speed[i] + sound_speed[j]
-        dUv += heat
-        dUv_j = heat
+            vsig = cs_i + cs_j
+        cond = 0.0
         if use_conductivity:
-            rho_bar = 0.5 * (rho[i] + rho[j])
-            vsig_u = np.sqrt(abs(pressure[i] - pressure[j]) / rho_bar)
-            cond = ((mi * mj) * alpha_u * vsig_u * (u_spec[i] - u_spec[j])
+            rho_bar = 0.5 * (rho_i + rho[j])
+            vsig_u = np.sqrt(abs(p_i - pressure[j]) / rho_bar)
+            cond = ((mi * mj) * alpha_u * vsig_u * (u_i - u_spec[j])
                     / rho_bar * (0.5 * (dwi + dwj)))
-            dUv += cond
-            dUv_j -= cond
-        du_visc[j] += dUv_j
+        s = pair * rinv
+        fx = s * dx
+        fy = s * dy
+        fz = s * dz
+        ax -= fx
+        ay -= fy
+        az -= fz
+        dU += term_i * vdr
+        drho += mj * dwi * vdr
+        dUv += heat + cond
         if vsig > vsig_i:
             vsig_i = vsig
+        # The scatter to j last: nothing of i is read after these stores.
+        acc[j, 0] += fx
+        acc[j, 1] += fy
+        acc[j, 2] += fz
+        du_thermo[j] += term_j * vdr
+        drho_dt[j] += mi * dwj * vdr
+        du_visc[j] += heat - cond
         if vsig > vsig_max[j]:
             vsig_max[j] = vsig
-        s = pair / r
-        ax -= s * dx
-        ay -= s * dy
-        az -= s * dz
-        acc[j, 0] += s * dx
-        acc[j, 1] += s * dy
-        acc[j, 2] += s * dz
     acc[i, 0] += ax
     acc[i, 1] += ay
     acc[i, 2] += az

@@ -24,6 +24,7 @@ import numba
 import numpy as np
 
 from solvers.sph import density as _density
+from solvers.sph.cells import cell_order
 from solvers.sph.forces import compute_forces
 from solvers.sph.formulations import (
     evolved_from_internal_energy,
@@ -41,7 +42,6 @@ from solvers.sph.integrator import (
     health_and_timestep,
     list_capacity,
 )
-from solvers.sph.cells import cell_order
 from solvers.sph.neighbours import STATUS_OK, build_pair_list
 from solvers.sph.particle_order import ParticleOrder
 from solvers.sph.scheme import SchemeConfig

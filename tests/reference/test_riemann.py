@@ -15,8 +15,13 @@ import math
 import numpy as np
 import pytest
 
-from problems.riemann_states import (GADGET2_SOD_LEFT, GADGET2_SOD_MACH,
-                                     GADGET2_SOD_RIGHT, SOD, TORO_TESTS)
+from problems.riemann_states import (
+    GADGET2_SOD_LEFT,
+    GADGET2_SOD_MACH,
+    GADGET2_SOD_RIGHT,
+    SOD,
+    TORO_TESTS,
+)
 from reference.riemann import ExactRiemann
 
 # Toro (3rd ed.) Table 4.2 prints p* and u* (in TORO_TESTS) and the star

@@ -11,10 +11,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from test_riemann import check_conservation, check_rankine_hugoniot, wave_edges
 
 from reference.riemann import ExactRiemann
-from test_riemann import check_conservation, check_rankine_hugoniot, wave_edges
 
 # Backward error of p*: |f(p*)| relative to the size of the terms summed in f.
 RESIDUAL_RTOL = 1e-12
