@@ -49,6 +49,7 @@ def test_step_cost(benchmark, threads, dim, side, kernel, eta):
         sim = SPHSimulation(perf.lattice_scene(dim, side), perf._scheme(kernel, eta),
                             perf.GAMMA)
         sim.serial_below = 0
+        sim.thread_choice = "threads"
         sim.initialise()
         sim.step()
         rebuilds, t0, c0 = sim.list_rebuilds, time.perf_counter(), time.thread_time()

@@ -98,6 +98,7 @@ def measure(dim: int, side: int, kernel: str = "cubic-spline", eta: float = 1.2,
         sim = SPHSimulation(lattice_scene(dim, side), _scheme(kernel, eta), GAMMA)
         if serial_below is not None:
             sim.serial_below = serial_below
+            sim.thread_choice = "threads" if threads > 1 else "serial"
         sim.initialise()
         sim.step()
         rebuilds = sim.list_rebuilds

@@ -13,11 +13,13 @@ Particles are kept in cell order, re-sorted at every pair-list rebuild
 (:mod:`solvers.sph.particle_order`); every public accessor returns arrays in
 the caller's order. Runs of fewer than ``SERIAL_BELOW`` particles use one
 numba thread whatever the thread count (a parallel region costs more than
-it saves there; measured, see the README's performance section).
+it saves there); larger runs time serial and threaded steps now and then and
+keep the faster (:meth:`SPHSimulation._threads`).
 """
 
 from __future__ import annotations
 
+import time
 from contextlib import contextmanager
 
 import numba
@@ -59,7 +61,9 @@ from solvers.sph.status import (  # the statuses are also this module's names
 )
 
 SERIAL_BELOW = 20_000
-"""Runs with fewer particles step on one numba thread (measured crossover)."""
+"""Runs with fewer particles always step on one numba thread (measured crossover)."""
+THREAD_TRIAL_STEPS = 3
+THREAD_RECHECK_STEPS = 200
 
 _HEALTH = {HEALTH_OK: OK, HEALTH_NONFINITE: NAN, HEALTH_NEGATIVE_ENERGY: NEGATIVE_ENERGY,
            HEALTH_NEGATIVE_PRESSURE: NEGATIVE_PRESSURE}
@@ -132,6 +136,9 @@ class SPHSimulation(ParticleOrder):
         self._order = np.arange(n)
         # Tuning knobs (measured defaults; the tests and benchmarks vary them).
         self.serial_below = SERIAL_BELOW
+        self.thread_choice = "auto"  # or "threads" / "serial" (tests, benchmarks)
+        self._serial_faster = False
+        self._trial = None
         self.reorder = True  # re-sort into cell order at each rebuild
         self.extrapolate_h = True  # one-evaluation h solve in steps (density module)
 
@@ -264,16 +271,46 @@ class SPHSimulation(ParticleOrder):
 
     @contextmanager
     def _threads(self):
-        """One numba thread for runs below ``serial_below`` particles."""
+        """One numba thread below ``serial_below`` particles, or where measured faster.
+
+        At ``serial_below`` particles and more, the stepper times blocks of
+        ``THREAD_TRIAL_STEPS`` steps on one thread and on all of them (wall
+        clock) and keeps the faster, measuring again every
+        ``THREAD_RECHECK_STEPS`` steps: on a machine whose cores are busy
+        with other work the threads lose. Serial and threaded steps give
+        bit-identical results, so the choice never changes a number.
+        ``thread_choice`` = "threads" or "serial" fixes it instead ("auto").
+        """
         before = numba.get_num_threads()
-        serial = self.n < self.serial_below and before > 1
+        auto = self.thread_choice == "auto" and self.n >= self.serial_below
+        serial = before > 1 and (self.n < self.serial_below or self.thread_choice == "serial"
+                                 or (auto and self._serial_now()))
         if serial:
             numba.set_num_threads(1)
+        t0 = time.perf_counter()
         try:
             yield
         finally:
             if serial:
                 numba.set_num_threads(before)
+            if before > 1 and auto:
+                self._record_step_time(serial, time.perf_counter() - t0)
+
+    def _serial_now(self) -> bool:
+        """Whether this step runs serially (the trial schedule, then the faster)."""
+        phase = self.steps % THREAD_RECHECK_STEPS
+        if phase < 2 * THREAD_TRIAL_STEPS:
+            return phase < THREAD_TRIAL_STEPS  # trial: serial block, then threaded
+        return self._serial_faster
+
+    def _record_step_time(self, serial: bool, seconds: float) -> None:
+        phase = self.steps % THREAD_RECHECK_STEPS
+        if phase == 0:
+            self._trial = {True: [], False: []}
+        if phase <= 2 * THREAD_TRIAL_STEPS and self._trial is not None:
+            self._trial[serial].append(seconds)
+            if phase == 2 * THREAD_TRIAL_STEPS and all(self._trial.values()):
+                self._serial_faster = min(self._trial[True]) < min(self._trial[False])
 
     def initialise(self) -> str:
         """Compute h, densities, the evolved variable and the first forces.

@@ -34,12 +34,13 @@ FIELDS = ("h", "rho", "drho_dh", "y", "dy_dh", "nngb", "hstatus", "pressure",
           "slab_start", "slab_members")
 
 
-def _run(threads, pset, scheme, gamma, steps):
+def _run(threads, pset, scheme, gamma, steps, choice="threads"):
     before = numba.get_num_threads()
     numba.set_num_threads(threads)
     try:
         sim = SPHSimulation(pset, scheme, gamma)
-        sim.serial_below = 0  # two threads even for a small scene
+        sim.serial_below = 0  # two threads even for a small scene ...
+        sim.thread_choice = choice  # ... and no serial trial steps (unless "auto")
         out = dict(sim.rates())
         out.update({name: np.array(getattr(sim, name)) for name in FIELDS})
         for _ in range(steps):
@@ -94,6 +95,9 @@ def test_many_force_slabs_bitwise_identical_with_one_and_two_threads(formulation
     scheme = SchemeConfig(formulation=formulation, viscosity=True)
     serial = _run(1, pset, scheme, 5.0 / 3.0, 8)
     parallel = _run(2, pset, scheme, 5.0 / 3.0, 8)
+    # "auto" times serial and threaded steps and may switch between them.
+    auto = _run(2, pset, scheme, 5.0 / 3.0, 8, choice="auto")
     assert serial["slabs"] >= 2 * 5
     for name in serial:
         np.testing.assert_array_equal(parallel[name], serial[name], err_msg=name)
+        np.testing.assert_array_equal(auto[name], serial[name], err_msg=name)
