@@ -100,7 +100,10 @@ def warm_up(scheme: SchemeConfig, dim: int, gamma: float) -> float:
     Returns the seconds spent.
     """
     t0 = time.perf_counter()
-    side = {1: 24, 2: 10, 3: 8}[dim]
+    # The period must exceed twice the list radius, also after the solver
+    # widens the list once (1.5x): wide kernels at large eta need more sites.
+    reach = (1.0 + scheme.skin) * scheme.kernel_spec.support * scheme.resolved_eta(dim)
+    side = max({1: 24, 2: 10, 3: 8}[dim], int(np.ceil(3.2 * reach)))
     grid = (np.indices((side,) * dim).reshape(dim, -1).T + 0.5) / side
     rng = np.random.default_rng(0)
     n = grid.shape[0]
