@@ -56,6 +56,8 @@ class ParticleOrder:
     """Mix-in: internal cell order with accessors in the caller's order."""
 
     n: int
+    dim: int
+    gravity: np.ndarray
     _order: np.ndarray
 
     def _permute(self, perm: np.ndarray) -> None:
@@ -73,6 +75,43 @@ class ParticleOrder:
         out = np.empty_like(arr)
         out[self._order] = arr
         return out
+
+    def positions(self) -> np.ndarray:
+        """Positions, shape (N, dim), in the caller's particle order (a new array)."""
+        return self._original(self._pos[:, : self.dim])
+
+    def velocities(self) -> np.ndarray:
+        """Velocities, shape (N, dim), in the caller's particle order (a new array)."""
+        return self._original(self._vel[:, : self.dim])
+
+    def totals(self, mask: np.ndarray | None = None) -> dict:
+        """Total mass, momentum (vector) and energy of the particles in ``mask``.
+
+        Parameters
+        ----------
+        mask : ndarray of bool or None
+            Particles to include (default all), in the caller's order.
+
+        Returns
+        -------
+        dict
+            ``mass`` (float), ``momentum`` (ndarray, shape (dim,)), ``energy``
+            (float: kinetic plus thermal, minus m g.x with gravity). The sums
+            run in the caller's particle order.
+        """
+        sel = slice(None) if mask is None else mask
+        m = self.mass[sel]
+        v = self.velocities()[sel]
+        u = self.internal_energy()[sel]
+        energy = float(np.sum(0.5 * m * np.sum(v * v, axis=1) + m * u))
+        if self.gravity.size:
+            x = self.positions()[sel]
+            energy -= float(np.sum(m * (x @ self.gravity[: self.dim])))  # potential -m g.x
+        return {
+            "mass": float(np.sum(m)),
+            "momentum": np.sum(m[:, None] * v, axis=0),
+            "energy": energy,
+        }
 
     def _internal(self, mask: np.ndarray) -> np.ndarray:
         """A per-particle array given in the caller's order, in internal order."""

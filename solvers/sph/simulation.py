@@ -14,15 +14,11 @@ Particles are kept in cell order, re-sorted at every pair-list rebuild
 the caller's order. Runs of fewer than ``SERIAL_BELOW`` particles use one
 numba thread whatever the thread count (a parallel region costs more than
 it saves there); larger runs time serial and threaded steps now and then and
-keep the faster (:meth:`SPHSimulation._threads`).
+keep the faster (:mod:`solvers.sph.threads`).
 """
 
 from __future__ import annotations
 
-import time
-from contextlib import contextmanager
-
-import numba
 import numpy as np
 
 from solvers.sph import density as _density
@@ -59,17 +55,13 @@ from solvers.sph.status import (  # the statuses are also this module's names
     TIMESTEP_COLLAPSE,
     StepReport,
 )
-
-SERIAL_BELOW = 20_000
-"""Runs with fewer particles always step on one numba thread (measured crossover)."""
-THREAD_TRIAL_STEPS = 3
-THREAD_RECHECK_STEPS = 200
+from solvers.sph.threads import SERIAL_BELOW, ThreadChoice
 
 _HEALTH = {HEALTH_OK: OK, HEALTH_NONFINITE: NAN, HEALTH_NEGATIVE_ENERGY: NEGATIVE_ENERGY,
            HEALTH_NEGATIVE_PRESSURE: NEGATIVE_PRESSURE}
 
 
-class SPHSimulation(ParticleOrder):
+class SPHSimulation(ParticleOrder, ThreadChoice):
     """An SPH scene in motion.
 
     Parameters
@@ -269,49 +261,6 @@ class SPHSimulation(ParticleOrder):
             return TIMESTEP_COLLAPSE
         return status
 
-    @contextmanager
-    def _threads(self):
-        """One numba thread below ``serial_below`` particles, or where measured faster.
-
-        At ``serial_below`` particles and more, the stepper times blocks of
-        ``THREAD_TRIAL_STEPS`` steps on one thread and on all of them (wall
-        clock) and keeps the faster, measuring again every
-        ``THREAD_RECHECK_STEPS`` steps: on a machine whose cores are busy
-        with other work the threads lose. Serial and threaded steps give
-        bit-identical results, so the choice never changes a number.
-        ``thread_choice`` = "threads" or "serial" fixes it instead ("auto").
-        """
-        before = numba.get_num_threads()
-        auto = self.thread_choice == "auto" and self.n >= self.serial_below
-        serial = before > 1 and (self.n < self.serial_below or self.thread_choice == "serial"
-                                 or (auto and self._serial_now()))
-        if serial:
-            numba.set_num_threads(1)
-        t0 = time.perf_counter()
-        try:
-            yield
-        finally:
-            if serial:
-                numba.set_num_threads(before)
-            if before > 1 and auto:
-                self._record_step_time(serial, time.perf_counter() - t0)
-
-    def _serial_now(self) -> bool:
-        """Whether this step runs serially (the trial schedule, then the faster)."""
-        phase = self.steps % THREAD_RECHECK_STEPS
-        if phase < 2 * THREAD_TRIAL_STEPS:
-            return phase < THREAD_TRIAL_STEPS  # trial: serial block, then threaded
-        return self._serial_faster
-
-    def _record_step_time(self, serial: bool, seconds: float) -> None:
-        phase = self.steps % THREAD_RECHECK_STEPS
-        if phase == 0:
-            self._trial = {True: [], False: []}
-        if phase <= 2 * THREAD_TRIAL_STEPS and self._trial is not None:
-            self._trial[serial].append(seconds)
-            if phase == 2 * THREAD_TRIAL_STEPS and all(self._trial.values()):
-                self._serial_faster = min(self._trial[True]) < min(self._trial[False])
-
     def initialise(self) -> str:
         """Compute h, densities, the evolved variable and the first forces.
 
@@ -450,46 +399,9 @@ class SPHSimulation(ParticleOrder):
             "drho_dt": self._original(self._drho_dt),
         }
 
-    def positions(self) -> np.ndarray:
-        """Positions, shape (N, dim), in the caller's particle order (a new array)."""
-        return self._original(self._pos[:, : self.dim])
-
-    def velocities(self) -> np.ndarray:
-        """Velocities, shape (N, dim), in the caller's particle order (a new array)."""
-        return self._original(self._vel[:, : self.dim])
-
     def internal_energy(self) -> np.ndarray:
         """Specific internal energy implied by the formulation's state (a new array)."""
         out = np.empty(self.n)
         specific_internal_energy(self.smooth_pressure, self.evolve_entropy, self.gamma,
                                  self._e, self._rho, self._y, out)
         return self._original(out)
-
-    def totals(self, mask: np.ndarray | None = None) -> dict:
-        """Total mass, momentum (vector) and energy of the particles in ``mask``.
-
-        Parameters
-        ----------
-        mask : ndarray of bool or None
-            Particles to include (default all), in the caller's order.
-
-        Returns
-        -------
-        dict
-            ``mass`` (float), ``momentum`` (ndarray, shape (dim,)), ``energy``
-            (float: kinetic plus thermal, minus m g.x with gravity). The sums
-            run in the caller's particle order.
-        """
-        sel = slice(None) if mask is None else mask
-        m = self.mass[sel]
-        v = self.velocities()[sel]
-        u = self.internal_energy()[sel]
-        energy = float(np.sum(0.5 * m * np.sum(v * v, axis=1) + m * u))
-        if self.gravity.size:
-            x = self.positions()[sel]
-            energy -= float(np.sum(m * (x @ self.gravity[: self.dim])))  # potential -m g.x
-        return {
-            "mass": float(np.sum(m)),
-            "momentum": np.sum(m[:, None] * v, axis=0),
-            "energy": energy,
-        }
