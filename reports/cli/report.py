@@ -37,6 +37,12 @@ def register(subparsers) -> None:
     rep.add_argument("--no-stability", action="store_true",
                      help="skip the stability section (Sedov, Noh, Gresho, extreme states, "
                           "block time steps)")
+    perf = rep.add_mutually_exclusive_group()
+    perf.add_argument("--performance", default=None, metavar="FILE",
+                      help="step-cost JSON (python -m benchmarks.sph_scaling --json FILE) "
+                      "for the performance section instead of the quick sweep")
+    perf.add_argument("--no-performance", action="store_true",
+                      help="skip the performance section (and its quick sweep)")
     rep.set_defaults(func=cmd_report)
 
 
@@ -59,9 +65,13 @@ def cmd_report(args) -> int:
     studies = with_externals(studies, args.sph_scheme, args.elliptic_solver)
     if args.from_benchmarks and not Path(args.from_benchmarks).is_file():
         raise ValueError(f"--from-benchmarks: no such file {args.from_benchmarks!r}")
+    if args.performance and not Path(args.performance).is_file():
+        raise ValueError(f"--performance: no such file {args.performance!r}")
+    performance = False if args.no_performance else (args.performance or True)
     index = build_report(studies, out, workers=args.workers, scheduler=args.scheduler,
                          benchmarks=args.from_benchmarks, notes=notes,
-                         progress=not args.no_progress, retry_failed=args.retry_failed)
+                         progress=not args.no_progress, retry_failed=args.retry_failed,
+                         performance=performance)
     _print_summary(index)
     print(f"wrote {index}")
     return 0

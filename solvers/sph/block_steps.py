@@ -119,27 +119,33 @@ def courant_steps(mask, vsig, h, acc, courant, out) -> None:
         out[i] = courant * dt
 
 
-@njit(parallel=True, cache=True)
+@njit(cache=True)
 def neighbour_minimum(select, ref, pos, h, support, offsets, neigh, box_lo, box_hi,
                       periodic, out) -> None:
     """out[i] = min of ref[j] over the neighbours j of each selected i.
 
     Neighbours: r_ij < support * max(h_i, h_j). ``ref`` holds a huge value for
-    particles that must not count (boundary, or not of the wanted kind).
+    particles that must not count (boundary, or not of the wanted kind). A
+    row of the pair list holds r_ij < R_i only (``build_pair_list``), so each
+    pair updates both ends; serial, because it writes to j.
     """
     box_len = box_hi - box_lo
     big = np.iinfo(np.int64).max
-    for i in prange(h.shape[0]):
-        best = big
-        if select[i]:
-            for k in range(offsets[i], offsets[i + 1]):
-                j = neigh[k]
-                if ref[j] >= best:
-                    continue
-                reach = support * max(h[i], h[j])
-                if separation(pos, i, pos, j, box_len, periodic)[3] < reach * reach:
-                    best = ref[j]
-        out[i] = best
+    for i in range(h.shape[0]):
+        out[i] = big
+    for i in range(h.shape[0]):
+        for k in range(offsets[i], offsets[i + 1]):
+            j = neigh[k]
+            want_i = select[i] and ref[j] < out[i]
+            want_j = select[j] and ref[i] < out[j]
+            if not (want_i or want_j):
+                continue
+            reach = support * max(h[i], h[j])
+            if separation(pos, i, pos, j, box_len, periodic)[3] < reach * reach:
+                if want_i:
+                    out[i] = ref[j]
+                if want_j:
+                    out[j] = ref[i]
 
 
 @njit(parallel=True, cache=True)
@@ -223,7 +229,9 @@ class BlockStepSimulation(SPHSimulation):
         self.force_evaluations = 0
         self.wakeups = 0
         self._timeline = None
-        self._live = self.active.copy()
+        self._live = self._active.copy()
+        # Per-particle step state is kept in one order: no re-sort at rebuilds.
+        self.reorder = False
         n = self.n
         self._t_begin = np.zeros(n, dtype=np.int64)
         self._t_end = np.zeros(n, dtype=np.int64)
@@ -243,13 +251,13 @@ class BlockStepSimulation(SPHSimulation):
     # ------------------------------------------------------------------ helpers
     def _min_neighbour(self, select, ref) -> np.ndarray:
         out = np.empty(self.n, dtype=np.int64)
-        neighbour_minimum(select, ref, self.pos, self.h, self.support, self.offsets,
+        neighbour_minimum(select, ref, self._pos, self._h, self.support, self.offsets,
                           self.neigh, self.box_lo, self.box_hi, self.periodic, out)
         return out
 
     def _particle_steps(self, mask) -> np.ndarray:
         out = np.full(self.n, np.inf)
-        courant_steps(mask, self.vsig, self.h, self.acc, self._courant, out)
+        courant_steps(mask, self._vsig, self._h, self._acc, self._courant, out)
         return out
 
     def _limit(self, select, candidate) -> np.ndarray:
@@ -264,17 +272,18 @@ class BlockStepSimulation(SPHSimulation):
 
     def _forces_active(self, active) -> None:
         acc, du_t, du_v, drho, vsig = self._scratch
-        compute_forces(self.pos, self.v_pred, self.mass, self.xw, self.rho, self.h,
-                       self.q_factor, self.c_corr, self.f_gradh, self.sound_speed,
-                       self.balsara, active, self.offsets, self.neigh, self.kid, self.dim,
-                       self.box_lo, self.box_hi, self.periodic, self._alpha, self._beta,
-                       self._viscosity, self.u_spec, self.pressure, self._alpha_u,
-                       self._conductivity, acc, du_t, du_v, drho, vsig)
-        self.acc[active] = acc[active]
-        self.du_thermo[active] = du_t[active]
-        self.du_visc[active] = du_v[active]
-        self.drho_dt[active] = drho[active]
-        self.vsig[active] = vsig[active]
+        compute_forces(self._pos, self._v_pred, self._mass, self._xw, self._rho, self._h,
+                       self._q_factor, self._c_corr, self._f_gradh, self._sound_speed,
+                       self._balsara, active, self.offsets, self.designated_end, self.neigh,
+                       self.slab_start, self.slab_members, self.n_colours, self.kid,
+                       self.dim, self.box_lo, self.box_hi, self.periodic, self._alpha,
+                       self._beta, self._viscosity, self._u_spec, self._pressure,
+                       self._alpha_u, self._conductivity, acc, du_t, du_v, drho, vsig)
+        self._acc[active] = acc[active]
+        self._du_thermo[active] = du_t[active]
+        self._du_visc[active] = du_v[active]
+        self._drho_dt[active] = drho[active]
+        self._vsig[active] = vsig[active]
         self.force_evaluations += int(active.sum())
 
     def _new_steps(self, active, now: int, top: int, per_tick: float) -> str:
@@ -313,13 +322,13 @@ class BlockStepSimulation(SPHSimulation):
         tick = self._timeline / self._top
         excess = np.zeros(self.n)
         excess[idx] = 0.5 * (old_end - new_end) * tick
-        kick(woken, -excess, self.acc, self.de_dt, self.vel, self.e)
+        kick(woken, -excess, self._acc, self._de_dt, self._vel, self._e)
         # The drift since the step began used the too-long first half kick.
         shift = excess[idx] * (now - begin) * tick
-        self.pos[idx, : self.dim] -= shift[:, None] * self.acc[idx, : self.dim]
+        self._pos[idx, : self.dim] -= shift[:, None] * self._acc[idx, : self.dim]
         for a in np.flatnonzero(self.periodic[: self.dim]):
             lo, length = self.box_lo[a], self.box_hi[a] - self.box_lo[a]
-            self.pos[idx, a] = lo + np.mod(self.pos[idx, a] - lo, length)
+            self._pos[idx, a] = lo + np.mod(self._pos[idx, a] - lo, length)
         self._nominal[idx] = new
         self._t_end[idx] = new_end
 
@@ -347,30 +356,30 @@ class BlockStepSimulation(SPHSimulation):
             opening = live & (self._t_begin == now) & ~self._opened
             if np.any(opening):
                 half = 0.5 * (self._t_end - self._t_begin) / per_tick
-                kick(opening, half, self.acc, self.de_dt, self.vel, self.e)
+                kick(opening, half, self._acc, self._de_dt, self._vel, self._e)
                 self._opened |= opening
             nxt = int(self._t_end[live].min())
             dt = (nxt - now) / per_tick
             lag = (nxt - 0.5 * (self._t_begin + self._t_end)) / per_tick
             drift_and_predict(dt, self.dim, self.smooth_pressure, self.evolve_entropy,
-                              self.gamma, self.pos, self.vel, self.acc, self.e, self.de_dt,
-                              self.h, self.rho, self.y, self.drho_dt, self.mass, live, lag,
-                              self.box_lo, self.box_hi, self.periodic, self.v_pred,
-                              self.e_pred, self.xw)
+                              self.gamma, self._pos, self._vel, self._acc, self._e, self._de_dt,
+                              self._h, self._rho, self._y, self._drho_dt, self._mass, live, lag,
+                              self.box_lo, self.box_hi, self.periodic, self._v_pred,
+                              self._e_pred, self._xw)
             active = live & (self._t_end == nxt)
-            status = self._density(self.e_pred, self.v_pred, skip=~active)
+            status = self._density(predicted=True, extrapolate=False, skip=~active)
             if status != OK:
                 break
             self._forces_active(active)
             half = 0.5 * (self._t_end - self._t_begin) / per_tick
-            close_steps(active, half, self.evolve_entropy, self.gamma, self.mass, self.rho,
-                        self.du_thermo, self.du_visc, self.gravity, self.acc, self.vel,
-                        self.e, self.de_dt, self.du_dt)
+            close_steps(active, half, self.evolve_entropy, self.gamma, self._mass, self._rho,
+                        self._du_thermo, self._du_visc, self.gravity, self._acc, self._vel,
+                        self._e, self._de_dt, self._du_dt)
             now = self._now = nxt
             self.time = self._timeline * now / top
             self.steps += 1
-            dt_min, code = health_and_timestep(active, self.vsig, self.h, self.acc, self.e,
-                                               self.pressure, self._courant)
+            dt_min, code = health_and_timestep(active, self._vsig, self._h, self._acc, self._e,
+                                               self._pressure, self._courant)
             status = self._health_status(code, dt_min)
             if status == OK and now < top:
                 status = self._new_steps(active, now, top, per_tick)
