@@ -6,7 +6,8 @@ A study has ``kind``, ``name``, ``specs()`` (its cases, :class:`CaseSpec`),
 tables and plots under ``out``). ``report``, ``converge``, ``work-precision``
 and ``elliptic --convergence/--work-precision`` all run studies through the
 same sweep and render them the same way; the contact study
-(:class:`reports.contact.ContactStudy`) follows the same interface.
+(:class:`reports.contact.ContactStudy`) and the stability study
+(:class:`reports.stability.StabilityStudy`) follow the same interface.
 
 Public API
 ----------
@@ -15,7 +16,9 @@ Study
     (elliptic iterative methods; direct methods always run once with no
     tolerance), ``purpose`` ("convergence": a resolution sweep;
     "tolerance": an elliptic tolerance sweep at one size), ``kernel`` (SPH),
-    or an explicit ``cases`` tuple (a TOML sweep).
+    or an explicit ``cases`` tuple (a TOML sweep); ``externals`` pairs a
+    method name with its ``CaseSpec.external`` for a user's scheme or solver
+    (:mod:`reports.external`).
 studies_from_specs(specs) -> list[Study]
     Group the cases of a TOML sweep into studies (one per kind and problem).
 run_studies(studies, store, ...) -> list[(study, cases)]
@@ -49,6 +52,7 @@ class Study:
     title: str = ""
     kernel: str | None = None
     cases: tuple = ()
+    externals: tuple = ()
 
     @property
     def name(self) -> str:
@@ -64,11 +68,12 @@ class Study:
         from solvers.elliptic.methods import DIRECT_METHODS
 
         out = []
+        external = dict(self.externals)
         for m in self.methods:
             direct = self.kind == "elliptic" and m in DIRECT_METHODS
             for t in ((None,) if direct else self.tolerances):
-                out += [CaseSpec(self.kind, self.problem, m, n, kernel=self.kernel, tol=t)
-                        for n in self.resolutions]
+                out += [CaseSpec(self.kind, self.problem, m, n, kernel=self.kernel, tol=t,
+                                 external=external.get(m)) for n in self.resolutions]
         return out
 
     def section(self, cases, out) -> str:
@@ -162,16 +167,27 @@ def studies_from_specs(specs) -> list[Study]:
     return out
 
 
-def run_studies(studies, store, workers=None, scheduler=None, progress=True) -> tuple:
-    """Run all studies' unfinished cases in one sweep; return (summary, [(study, cases)])."""
+def run_studies(studies, store, workers=None, scheduler=None, progress=True,
+                retry_failed: bool = False) -> tuple:
+    """Run all studies' unfinished cases in one sweep; return (summary, [(study, cases)]).
+
+    Every case is first checked to fit in memory (:func:`reports.resources.check_spec`:
+    a ValueError before anything runs). A case that failed transiently is not in
+    the store and is left out of its study's cases (the summary lists it).
+    """
+    from reports.resources import check_spec
     from reports.store.sweep import run_sweep
 
     for study in studies:
         study.prepare(store)
     specs = [s for study in studies for s in study.specs()]
-    summary = run_sweep(specs, store, workers=workers, scheduler=scheduler, progress=progress)
-    return summary, [(study, [store.get(summary.keys[s]) for s in study.specs()])
-                     for study in studies]
+    for spec in dict.fromkeys(specs):
+        check_spec(spec)
+    summary = run_sweep(specs, store, workers=workers, scheduler=scheduler, progress=progress,
+                        retry_failed=retry_failed)
+    missing = {spec for spec, _ in summary.transient}
+    return summary, [(study, [store.get(summary.keys[s]) for s in study.specs()
+                              if s not in missing]) for study in studies]
 
 
 def _stem(text: str) -> str:

@@ -166,8 +166,8 @@ def relax(particles: ParticleSet, target_density: Callable[[np.ndarray], np.ndar
                 until is not None and until(pos)):
             break
         for _ in range(check_every):
-            sim.e[live] = energy(sim.positions()[live])
-            sim.vel[live] *= keep
+            sim.set_field("e", energy(sim.positions()[live]), live)
+            sim.set_field("vel", sim.velocities()[live] * keep, live)
             status = sim.step()
             if status != OK:
                 break

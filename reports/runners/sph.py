@@ -17,7 +17,6 @@ set-up, stepping and finalising, never the probes nor the warm-up.
 from __future__ import annotations
 
 import copy
-import math
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -83,6 +82,15 @@ def scheme_for(problem, formulation: str, kernel: str, **overrides) -> SchemeCon
     return SchemeConfig(formulation=formulation, kernel=kernel, **options)
 
 
+def simulation_class(scheme: SchemeConfig) -> type:
+    """The stepper of a scheme: global steps, or block steps when it asks for them."""
+    if scheme.block_steps is None:
+        return SPHSimulation
+    from solvers.sph.block_steps import BlockStepSimulation
+
+    return BlockStepSimulation
+
+
 def build_simulation(problem, particles: ParticleSet, scheme: SchemeConfig) -> SPHSimulation:
     """The simulation of a scene, with only the modules the problem requires."""
     gravity = None
@@ -91,7 +99,7 @@ def build_simulation(problem, particles: ParticleSet, scheme: SchemeConfig) -> S
         if gravity is None:
             raise ValueError(f"problem {problem.name!r} requires gravity but defines no "
                              "gravity vector")
-    return SPHSimulation(particles, scheme, problem.gamma, gravity=gravity)
+    return simulation_class(scheme)(particles, scheme, problem.gamma, gravity=gravity)
 
 
 def warm_up(scheme: SchemeConfig, dim: int, gamma: float) -> float:
@@ -105,11 +113,10 @@ def warm_up(scheme: SchemeConfig, dim: int, gamma: float) -> float:
     Returns the seconds spent.
     """
     t0 = time.perf_counter()
-    # Enough particles per side that the periodic box holds two pair-list
-    # radii for this kernel and eta (a fixed 10 x 10 lattice refused
-    # wendland-c6 at eta 2: the warm-up, not the scene, was too small).
-    reach = 2.0 * (1.0 + scheme.skin) * scheme.kernel_spec.support * scheme.resolved_eta(dim)
-    side = max({1: 24, 2: 10, 3: 8}[dim], math.ceil(1.25 * reach))
+    # The period must exceed twice the list radius, also after the solver
+    # widens the list once (1.5x): wide kernels at large eta need more sites.
+    reach = (1.0 + scheme.skin) * scheme.kernel_spec.support * scheme.resolved_eta(dim)
+    side = max({1: 24, 2: 10, 3: 8}[dim], int(np.ceil(3.2 * reach)))
     grid = (np.indices((side,) * dim).reshape(dim, -1).T + 0.5) / side
     rng = np.random.default_rng(0)
     n = grid.shape[0]
@@ -123,6 +130,9 @@ def warm_up(scheme: SchemeConfig, dim: int, gamma: float) -> float:
     sim.run(t_end=2.0 * sim.dt if sim.initialise() == OK and sim.dt > 0 else 1e-3,
             max_steps=2)
     sim.finalise()
+    if scheme.block_steps is not None:  # the block-step loops too
+        block = simulation_class(scheme)(particles, scheme, gamma)
+        block.run(t_end=1e-3, max_steps=2)
     return time.perf_counter() - t0
 
 
@@ -137,8 +147,16 @@ def _is_snapshot(t: float, snapshot_times) -> bool:
 
 
 def simulate(problem, particles: ParticleSet, scheme: SchemeConfig,
-             probe: bool = False) -> SceneRun:
-    """Run a scene to the problem's end time and finalise it (module notes)."""
+             probe: bool = False, max_steps: int | None = None) -> SceneRun:
+    """Run a scene to the problem's end time and finalise it (module notes).
+
+    ``max_steps`` (default: the stepper's) ends a run that needs more steps
+    with the status ``max-steps`` instead of letting it run on.
+    """
+    if probe and scheme.block_steps is not None:
+        raise ValueError("block time steps run to t_end only; probed (time-series) runs "
+                         "use the global step")
+    limit = {} if max_steps is None else {"max_steps": int(max_steps)}
     clock = time.perf_counter()
     sim = build_simulation(problem, particles, scheme)
     status = sim.initialise()
@@ -147,8 +165,9 @@ def simulate(problem, particles: ParticleSet, scheme: SchemeConfig,
     run = SceneRun(sim, particles, scheme, status, {}, 0.0)
     if not probe:
         if status == OK:
-            status = sim.run(problem.t_end).status
-        sim.finalise()
+            status = sim.run(problem.t_end, **limit).status
+        final = sim.finalise()
+        status = final if status == OK else status
         wall = time.perf_counter() - clock
     else:
         wall = time.perf_counter() - clock
@@ -158,7 +177,7 @@ def simulate(problem, particles: ParticleSet, scheme: SchemeConfig,
                 break
             if t > sim.time:
                 clock = time.perf_counter()
-                status = sim.run(float(t)).status
+                status = sim.run(float(t), **limit).status
                 wall += time.perf_counter() - clock
             if status != OK:
                 break
@@ -177,7 +196,8 @@ def simulate(problem, particles: ParticleSet, scheme: SchemeConfig,
 
 
 def run_scene(problem, scheme: SchemeConfig, resolution: int, *, probe: bool = False,
-              repeat_short: bool = False, particles: ParticleSet | None = None) -> SceneRun:
+              repeat_short: bool = False, max_steps: int | None = None,
+              particles: ParticleSet | None = None) -> SceneRun:
     """Warm up, build the initial state at ``resolution`` and run it (module notes).
 
     ``particles``: a prebuilt initial state (e.g. the scene on a relaxed
@@ -187,11 +207,12 @@ def run_scene(problem, scheme: SchemeConfig, resolution: int, *, probe: bool = F
     given = particles
     particles = problem.initial_state(resolution) if given is None else copy.deepcopy(given)
     compile_seconds = warm_up(scheme, particles.dim, problem.gamma)
-    run = simulate(problem, particles, scheme, probe=probe)
+    run = simulate(problem, particles, scheme, probe=probe, max_steps=max_steps)
     walls = [run.wall_seconds]
     while repeat_short and min(walls) < SHORT_RUN_SECONDS and len(walls) < MAX_REPEATS:
         again = problem.initial_state(resolution) if given is None else copy.deepcopy(given)
-        walls.append(simulate(problem, again, scheme, probe=probe).wall_seconds)
+        walls.append(simulate(problem, again, scheme, probe=probe,
+                              max_steps=max_steps).wall_seconds)
     run.wall_seconds = min(walls)
     run.repeats = len(walls)
     run.compile_seconds = compile_seconds
@@ -218,7 +239,11 @@ class RunResult:
     h_failures: int
     list_rebuilds: int
     scheme: dict = field(default_factory=dict)
+    probes: dict = field(default_factory=dict)
     snapshot: str | None = None
+    force_evaluations: int = 0
+    acceptance: dict = field(default_factory=dict)
+    verdict: str = ""
 
     def as_json(self) -> dict:
         """A JSON-serialisable dict of every field."""
@@ -233,8 +258,9 @@ def run_case(problem, formulation: str = "density-energy", resolution: int = 100
 
     Parameters
     ----------
-    problem : Problem
-        A catalogue problem (``problems.get_problem``) that requires ``hydro``.
+    problem : Problem or str
+        A catalogue problem (``problems.get_problem``, or its name) that
+        requires ``hydro``.
     formulation, kernel : str
         Registry names.
     resolution : int
@@ -251,25 +277,95 @@ def run_case(problem, formulation: str = "density-energy", resolution: int = 100
     Returns
     -------
     RunResult
-    """
-    from reports.scoring import l1_only, sph_errors
+        ``probes`` holds the problem's own diagnostics of the final state
+        (``problem.probe``: the Kelvin-Helmholtz mode amplitude).
 
+    Raises
+    ------
+    ValueError
+        For an unknown problem or option, a bad resolution, or a run that
+        would not fit in memory (:mod:`reports.resources`), before any work.
+    """
+    from reports.resources import check_sph_memory
+    from reports.scoring import (
+        acceptance,
+        l1_only,
+        probe_values,
+        problem_scores,
+        sph_errors,
+        verdict,
+    )
+    from solvers.sph.block_steps import force_evaluations
+
+    problem = _problem(problem)
+    _check_overrides(scheme_overrides, ("formulation", "kernel"))
     if t_end is not None:
         problem = problem.with_t_end(t_end)
+    check_sph_memory(problem, resolution)  # an estimate: initial_state checks the resolution
     scheme = scheme_for(problem, formulation, kernel, **scheme_overrides)
     run = run_scene(problem, scheme, resolution)
     sim = run.sim
+    errors = l1_only(sph_errors(problem, sim, run.particles.boundary))
+    errors.update(problem_scores(problem, sim, run.particles.boundary))
+    check = acceptance(problem, errors, run.conservation)
     result = RunResult(
         problem=problem.name, formulation=formulation, kernel=kernel,
         resolution=int(resolution), n_particles=sim.n, steps=sim.steps,
         wall_seconds=run.wall_seconds, compile_seconds=run.compile_seconds,
-        status=run.status, errors=l1_only(sph_errors(problem, sim, run.particles.boundary)),
+        status=run.status, errors=errors,
         conservation=run.conservation, t_end=float(problem.t_end),
         time_reached=float(sim.time), h_failures=sim.h_failures,
-        list_rebuilds=sim.list_rebuilds, scheme=scheme.as_dict())
+        list_rebuilds=sim.list_rebuilds, scheme=scheme.as_dict(),
+        probes=probe_values(problem, sim, run.particles),
+        force_evaluations=force_evaluations(sim), acceptance=check,
+        verdict=verdict(run.status, check))
     if snapshot_dir is not None:
-        from reports.store.snapshot import write_run_snapshot
-
-        result.snapshot = write_run_snapshot(snapshot_dir, problem, run, result.as_json(),
-                                             versions or {})
+        result.snapshot = _write_snapshot(snapshot_dir, problem, run, result, versions or {})
     return result
+
+
+def _write_snapshot(snapshot_dir, problem, run, result, versions) -> str:
+    """Write the snapshot; if ``snapshot_dir`` fails, into a fallback folder, and say so."""
+    import tempfile
+    import warnings
+
+    from reports import HydroverifyWarning
+    from reports.store.snapshot import write_run_snapshot
+
+    try:
+        return write_run_snapshot(snapshot_dir, problem, run, result.as_json(), versions)
+    except OSError as exc:
+        fallback = Path(tempfile.gettempdir()) / "hydroverify-rescue"
+        path = write_run_snapshot(fallback, problem, run, result.as_json(), versions)
+        warnings.warn(f"could not write the snapshot to {snapshot_dir} "
+                      f"({exc.strerror or exc}); wrote {path} instead", HydroverifyWarning,
+                      stacklevel=3)
+        return path
+
+
+def _problem(problem):
+    """A Problem from a Problem or a catalogue name (ValueError otherwise)."""
+    from problems import get_problem
+    from problems.base import Problem
+
+    if isinstance(problem, str):
+        problem = get_problem(problem)
+    if not isinstance(problem, Problem):
+        raise ValueError(f"problem must be a catalogue Problem or its name; got "
+                         f"{type(problem).__name__}")
+    if not problem.is_particle_problem:
+        raise ValueError(f"problem {problem.name!r} is not an SPH problem (requires "
+                         f"{', '.join(sorted(problem.requires))})")
+    return problem
+
+
+def _check_overrides(overrides: dict, taken: tuple) -> None:
+    """Scheme overrides must be SchemeConfig fields not given by name already."""
+    from dataclasses import fields
+
+    allowed = sorted(f.name for f in fields(SchemeConfig) if f.name not in taken)
+    unknown = sorted(set(overrides) - set(allowed))
+    if unknown:
+        raise ValueError(f"unknown option(s) {', '.join(unknown)} for run_case; allowed: "
+                         f"problem, formulation, resolution, kernel, t_end, snapshot_dir, "
+                         f"versions and the scheme options {', '.join(allowed)}")

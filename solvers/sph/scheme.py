@@ -53,6 +53,9 @@ class SchemeConfig:
         With conductivity: each particle's strength follows the Price (2008)
         switch in [0, alpha_u] (:mod:`solvers.sph.conductivity`); False keeps
         the constant alpha_u everywhere.
+    block_steps : solvers.sph.block_steps.BlockSteps or None
+        Individual power-of-two time steps with their options; None (the
+        default) is the global step, cheaper when the steps are nearly equal.
     """
 
     formulation: str = "density-energy"
@@ -70,6 +73,7 @@ class SchemeConfig:
     conductivity: bool = False
     alpha_u: float = 1.0
     conductivity_switch: bool = True
+    block_steps: object | None = None
 
     def __post_init__(self) -> None:
         get_formulation(self.formulation)  # raise ValueError naming the known ones
@@ -93,6 +97,12 @@ class SchemeConfig:
             raise ValueError(f"h_tolerance must be in (0, 1e-2), got {self.h_tolerance}")
         if self.h_max_iterations < 5:
             raise ValueError("h_max_iterations must be >= 5")
+        if self.block_steps is not None:
+            from solvers.sph.block_steps import BlockSteps
+
+            if not isinstance(self.block_steps, BlockSteps):
+                raise ValueError(f"block_steps must be a BlockSteps or None; got "
+                                 f"{self.block_steps!r}")
 
     @property
     def formulation_spec(self) -> Formulation:

@@ -95,3 +95,27 @@ def test_names_are_validated_by_the_scheme_only(monkeypatch):
                              [0.0], [1.0], [True])
     sim = SPHSimulation(pset, scheme, 1.4)
     assert sim.formulation is scheme.formulation_spec
+
+
+def test_fields_are_read_only_and_set_field_reaches_the_state():
+    """The attributes are copies in the caller's order (the stepper keeps cell order):
+    writing to one must fail loudly, and ``set_field`` must change the right particles."""
+    rng = np.random.default_rng(3)
+    side = 12
+    grid = (np.indices((side, side)).reshape(2, -1).T + 0.5) / side
+    pos = grid + 0.01 * rng.standard_normal(grid.shape) / side
+    n = len(pos)
+    ps = make_particle_set(pos, np.zeros((n, 2)), np.full(n, 1.0 / n), np.ones(n),
+                           np.full(n, 1.2 / side), (0, 0), (1, 1), (True, True))
+    sim = SPHSimulation(ps, SchemeConfig(), 5.0 / 3.0)
+    assert sim.initialise() == "ok"
+    with pytest.raises(ValueError, match="read-only"):
+        sim.e[0] = 2.0
+    mask = pos[:, 0] < 0.5
+    sim.set_field("e", np.full(mask.sum(), 3.0), mask)
+    sim.set_field("vel", np.tile([0.1, -0.2], (mask.sum(), 1)), mask)
+    assert np.all(sim.e[mask] == 3.0) and np.all(sim.e[~mask] == 1.0)
+    assert np.all(sim.velocities()[mask] == [0.1, -0.2])
+    assert np.all(sim.velocities()[~mask] == 0.0)
+    with pytest.raises(ValueError, match="settable"):
+        sim.set_field("rho", np.ones(n))

@@ -18,6 +18,14 @@ SOD160_L1_DENSITY_BOUND = 0.009
 # 1.1e-5 .. 5.7e-5 (pressure-entropy the largest). They fall with resolution
 # (about 4.5e-6 and 6e-6 .. 3.4e-5 at N = 320).
 MOMENTUM_DRIFT_BOUND = 1e-4
+# Pressure-entropy takes its initial A = P / rho_true^g from the problem's true
+# density (issue 9): its end states then carry the kernel's 1-d lattice density
+# bias (rho_sph / rho = 1.0015, M4 eta 1.2) as P_sph = P (rho_sph / rho)^g
+# (1.0025 P measured), and the live slab's momentum departs from the exact
+# boundary impulse by 6.8e-4 (1.6e-5 with A from the smoothed density, which
+# hides the bias). Not a conservation failure: the pair forces are antisymmetric
+# (tests/sph/test_conservation.py checks that to round-off).
+PRESSURE_ENTROPY_MOMENTUM_BOUND = 1e-3
 ENERGY_DRIFT_BOUND = 1.5e-4
 
 
@@ -31,9 +39,27 @@ def test_sod_low_resolution(formulation):
     for name, value in result.errors.items():
         assert np.isfinite(value) and value > 0, name
     assert result.conservation["mass"] == 0.0
-    assert result.conservation["momentum"] < MOMENTUM_DRIFT_BOUND
+    bound = (PRESSURE_ENTROPY_MOMENTUM_BOUND if formulation == "pressure-entropy"
+             else MOMENTUM_DRIFT_BOUND)
+    assert result.conservation["momentum"] < bound
     assert result.conservation["energy"] < ENERGY_DRIFT_BOUND
     assert result.h_failures == 0
+
+
+def test_pressure_entropy_end_state_carries_the_lattice_bias():
+    """The cause of pressure-entropy's larger boundary-impulse mismatch, measured:
+    at t = 0 its uniform end pressure is P (rho_sph / rho)^g, density-energy's P rho_sph / rho."""
+    from solvers.sph.simulation import SPHSimulation
+
+    sod = get_problem("sod")
+    ps = sod.initial_state(160)
+    left = ~ps.boundary & (ps.positions[:, 0] < -0.3)
+    for formulation, power in (("pressure-entropy", sod.gamma), ("density-energy", 1.0)):
+        sim = SPHSimulation(ps, scheme_for(sod, formulation, "cubic-spline"), sod.gamma)
+        assert sim.initialise() == "ok"
+        bias = sim.rho[left] / 1.0
+        assert 1.0005 < bias.mean() < 1.003  # the 1-d M4 lattice bias
+        assert sim.pressure[left] == pytest.approx(bias**power, rel=2e-4)
 
 
 def test_error_falls_with_resolution():
