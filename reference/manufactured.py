@@ -1,8 +1,21 @@
 """Manufactured solutions for ``div(K grad u) = f`` on the unit box.
 
 Each class declares its parameters (unknown ones are rejected), returns
-``u`` at points with ``__call__(*x)`` and the matching source with
-``source(*x)``; ``K`` is the constant diagonal tensor ``kdiag`` (1 by default).
+``u`` at points with ``__call__(*x)``, its Hessian with ``hessian(*x)``
+(``H[a][b] = d^2 u / dx_a dx_b``) and the matching source with
+``source(*x, K=None)``: ``f = sum_ab K_ab H_ab`` for a constant symmetric
+tensor ``K`` (a ``dim x dim`` array), default the class's ``kdiag`` (1 for
+most). Non-degenerate solutions (many modes, not eigenvectors of the discrete
+operator, so that Krylov methods see the whole spectrum):
+
+* ``ExpSine``: ``u = prod_a sin(pi x_a) exp(c_a x_a)``, zero on the
+  boundary; its sine coefficients decay only like ``m^-3``.
+* ``PeriodicExp``: ``u = exp(sum_a sin(2 pi x_a + phi_a)) - I_0(1)^dim`` on the
+  unit torus (zero mean); every Fourier mode is present.
+* ``NeumannBubble``: ``u = prod_a x_a^2 (1 - x_a)^2 (1 + x_a)``: zero normal
+  derivative on every wall, not symmetric about the centre.
+
+The eigenvector (single-mode) solutions stay as named variants:
 
 * ``SineProduct``: ``u = prod_a sin(m_a pi x_a)``, zero on the boundary;
   ``f = -pi^2 sum_a K_a m_a^2 u``.
@@ -24,6 +37,7 @@ import numpy as np
 
 class _Manufactured:
     _defaults: dict = {}
+    kdiag: tuple | None = None
 
     def __init__(self, dim: int = 2, **params):
         if dim not in (2, 3):
@@ -52,6 +66,44 @@ class _Manufactured:
             raise ValueError(f"expected {self.dim} coordinate arrays, got {len(x)}")
         return np.broadcast_arrays(*[np.asarray(c, dtype=float) for c in x])
 
+    def hessian(self, *x) -> list:
+        """``H[a][b] = d^2 u / dx_a dx_b`` at the points (lists of arrays)."""
+        x = self._coords(x)
+        g, d1, d2 = self._factors(x)
+        dim = self.dim
+        H = [[None] * dim for _ in range(dim)]
+        for a in range(dim):
+            for b in range(dim):
+                term = np.ones(x[0].shape)
+                for c in range(dim):
+                    if a == b == c:
+                        term = term * d2[c]
+                    elif c in (a, b):
+                        term = term * d1[c]
+                    else:
+                        term = term * g[c]
+                H[a][b] = term
+        return H
+
+    def source(self, *x, K=None) -> np.ndarray:
+        """``f = sum_ab K_ab d^2u/dx_a dx_b`` (default ``K = diag(kdiag)`` or 1)."""
+        if K is None:
+            K = np.diag(self.kdiag if self.kdiag is not None else (1.0,) * self.dim)
+        K = np.asarray(K, dtype=float)
+        if K.shape != (self.dim, self.dim) or not np.allclose(K, K.T):
+            raise ValueError(f"K must be a symmetric {self.dim}x{self.dim} tensor")
+        H = self.hessian(*x)
+        f = np.zeros(np.broadcast(*self._coords(x)).shape)
+        for a in range(self.dim):
+            for b in range(self.dim):
+                if K[a, b] != 0.0:
+                    f = f + K[a, b] * H[a][b]
+        return f
+
+    def _factors(self, x):
+        """(g_a, g_a', g_a'') of a product solution ``u = prod_a g_a(x_a)``."""
+        raise NotImplementedError
+
     def _tuple(self, name, value, positive=True):
         value = (value,) * self.dim if np.isscalar(value) else tuple(value)
         if len(value) != self.dim or not all(math.isfinite(v) for v in value):
@@ -77,9 +129,10 @@ class SineProduct(_Manufactured):
             u = u * np.sin(m * np.pi * c)
         return u
 
-    def source(self, *x) -> np.ndarray:
-        lam = sum(k * m * m for k, m in zip(self.kdiag, self.modes))
-        return -np.pi**2 * lam * self(*x)
+    def _factors(self, x):
+        w = [m * np.pi for m in self.modes]
+        g = [np.sin(k * c) for k, c in zip(w, x)]
+        return g, [k * np.cos(k * c) for k, c in zip(w, x)], [-k * k * v for k, v in zip(w, g)]
 
 
 class PolynomialBubble(_Manufactured):
@@ -94,18 +147,11 @@ class PolynomialBubble(_Manufactured):
             u = u * (c * (1.0 - c)) ** 2
         return u
 
-    def source(self, *x) -> np.ndarray:
-        x = self._coords(x)
-        p = [(c * (1.0 - c)) ** 2 for c in x]
+    def _factors(self, x):
+        g = [(c * (1.0 - c)) ** 2 for c in x]
+        d1 = [2.0 * c * (1.0 - c) * (1.0 - 2.0 * c) for c in x]
         d2 = [2.0 - 12.0 * c + 12.0 * c * c for c in x]
-        f = np.zeros(x[0].shape)
-        for a in range(self.dim):
-            term = d2[a]
-            for b in range(self.dim):
-                if b != a:
-                    term = term * p[b]
-            f = f + term
-        return f
+        return g, d1, d2
 
 
 class HarmonicExp(_Manufactured):
@@ -121,8 +167,12 @@ class HarmonicExp(_Manufactured):
             u = u * np.sin(np.pi * xa)
         return u
 
-    def source(self, *x) -> np.ndarray:
-        return np.zeros(self._coords(x)[0].shape)
+    def _factors(self, x):
+        c = np.pi * math.sqrt(self.dim - 1)
+        g = [np.exp(c * (x[0] - 1.0))] + [np.sin(np.pi * xa) for xa in x[1:]]
+        d1 = [c * g[0]] + [np.pi * np.cos(np.pi * xa) for xa in x[1:]]
+        d2 = [c * c * g[0]] + [-np.pi ** 2 * v for v in g[1:]]
+        return g, d1, d2
 
 
 class PeriodicTrig(_Manufactured):
@@ -143,5 +193,77 @@ class PeriodicTrig(_Manufactured):
             u = u * np.cos(2 * np.pi * m * c)
         return u
 
-    def source(self, *x) -> np.ndarray:
-        return -4.0 * np.pi**2 * sum(m * m for m in self.modes) * self(*x)
+    def _factors(self, x):
+        w = [2 * np.pi * m for m in self.modes]
+        g = [np.sin(w[0] * x[0])] + [np.cos(k * c) for k, c in zip(w[1:], x[1:])]
+        d1 = ([w[0] * np.cos(w[0] * x[0])]
+              + [-k * np.sin(k * c) for k, c in zip(w[1:], x[1:])])
+        return g, d1, [-k * k * v for k, v in zip(w, g)]
+
+
+class ExpSine(_Manufactured):
+    """``u = prod_a sin(pi x_a) exp(c_a x_a)`` (module notes); ``rates`` = c."""
+
+    _defaults = {"rates": (1.0, 0.5, 0.25)}
+
+    def _check(self):
+        rates = tuple(self.rates)[: self.dim]
+        self.rates = self._tuple("rates", rates, positive=False)
+
+    def __call__(self, *x):
+        g, _, _ = self._factors(self._coords(x))
+        return np.prod(g, axis=0)
+
+    def _factors(self, x):
+        g, d1, d2 = [], [], []
+        for c, xa in zip(self.rates, x):
+            s, co, e = np.sin(np.pi * xa), np.cos(np.pi * xa), np.exp(c * xa)
+            g.append(s * e)
+            d1.append((np.pi * co + c * s) * e)
+            d2.append(((c * c - np.pi ** 2) * s + 2 * np.pi * c * co) * e)
+        return g, d1, d2
+
+
+_I0_ONE = 1.2660658777520082  # modified Bessel I_0(1): the mean of exp(sin t)
+
+
+class PeriodicExp(_Manufactured):
+    """``u = exp(sum_a sin(2 pi x_a + phase_a)) - I_0(1)^dim`` on the unit torus."""
+
+    _defaults = {"phases": (0.0, 1.5707963267948966, 1.0)}
+
+    def _check(self):
+        self.phases = self._tuple("phases", tuple(self.phases)[: self.dim], positive=False)
+
+    def __call__(self, *x):
+        x = self._coords(x)
+        return np.exp(sum(self._arg(x, a) for a in range(self.dim))) - _I0_ONE ** self.dim
+
+    def _arg(self, x, a):
+        return np.sin(2 * np.pi * x[a] + self.phases[a])
+
+    def hessian(self, *x) -> list:
+        x = self._coords(x)
+        e = np.exp(sum(self._arg(x, a) for a in range(self.dim)))
+        w = 2 * np.pi
+        d1 = [w * np.cos(w * x[a] + self.phases[a]) for a in range(self.dim)]
+        d2 = [-w * w * self._arg(x, a) for a in range(self.dim)]
+        return [[(d2[a] + d1[a] * d1[a]) * e if a == b else d1[a] * d1[b] * e
+                 for b in range(self.dim)] for a in range(self.dim)]
+
+
+class NeumannBubble(_Manufactured):
+    """``u = prod_a x_a^2 (1 - x_a)^2 (1 + x_a)``: zero normal derivative on the walls."""
+
+    _defaults = {}
+
+    def __call__(self, *x):
+        g, _, _ = self._factors(self._coords(x))
+        return np.prod(g, axis=0)
+
+    def _factors(self, x):
+        # q = x^2 (1-x)^2 (1+x) = x^2 - x^3 - x^4 + x^5
+        g = [c**2 - c**3 - c**4 + c**5 for c in x]
+        d1 = [2 * c - 3 * c**2 - 4 * c**3 + 5 * c**4 for c in x]
+        d2 = [2 - 6 * c - 12 * c**2 + 20 * c**3 for c in x]
+        return g, d1, d2

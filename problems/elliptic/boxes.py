@@ -2,25 +2,52 @@
 
 Every problem object has ``name``, ``dim``, ``requires``, ``gamma`` (None),
 ``t_end`` (None), ``description``, ``bc``, ``params()``, ``build(n)``,
-``reference()`` (the exact continuous solution ``u(*x)`` or None) and
+``reference()`` (the exact continuous solution ``u(*x)`` or None),
 ``solve_options`` (options every solve of this problem needs, e.g.
-``remove_mean``). Grids: ``n`` points per side counting the boundary with
-``h = 1/(n-1)`` (Dirichlet), or ``n`` nodes ``x_i = i/n`` on the unit torus
+``remove_mean``), ``operator`` (``"one"``, ``"k"`` or ``"stencil"``: what
+the solvers see) and ``memory_bytes(n)`` (what ``build(n)`` allocates).
+Grids: ``n`` points per side counting the boundary with ``h = 1/(n-1)``
+(Dirichlet, Neumann), or ``n`` nodes ``x_i = i/n`` on the unit torus
 (periodic).
+
+Coefficients (``EllipticProblem.coefficient``): ``one`` (the Laplacian),
+``anisotropic`` (grid-aligned ``K = diag(eps, 1[, 1])``), ``rotated`` (``K``
+with eigenvalues 1 and ``eps``, its strong axis at ``angle`` degrees from x,
+discretised by the 9-point stencil with the standard 4-corner mixed
+derivative), ``inclusion`` (``k = contrast`` in the centred square of side
+``inclusion_size``, 1 outside) and ``checkerboard`` (``k = contrast`` on the
+odd cells of a ``cells x cells`` board, 1 on the others; a node on an
+interface takes the value of the cell below it). The last two have no exact
+continuous solution (``f = 1``). Neumann sources are projected onto the
+compatible subspace (their discrete weighted mean, O(h^2), is removed) and
+the exact solution shifted to zero weighted mean; ``source_mean`` then
+adds an incompatible constant (periodic and Neumann problems).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from problems.base import Problem, is_int
+from problems.base import Problem, finite, is_int, positive
 from reference.laplace_series import LaplaceBoxSeries
-from reference.manufactured import HarmonicExp, PeriodicTrig, PolynomialBubble, SineProduct
+from reference.manufactured import (
+    ExpSine,
+    HarmonicExp,
+    NeumannBubble,
+    PeriodicExp,
+    PeriodicTrig,
+    PolynomialBubble,
+    SineProduct,
+)
 from solvers.elliptic.grid import GridProblem
 
 REQUIRES = frozenset({"elliptic"})
+COEFFICIENTS = ("one", "anisotropic", "rotated", "inclusion", "checkerboard")
+OPERATOR_KIND = {"one": "one", "anisotropic": "k", "rotated": "stencil", "inclusion": "k",
+                 "checkerboard": "k"}
 
 
 def grid_coords(n: int, dim: int, bc: str) -> tuple[list, float]:
@@ -34,15 +61,29 @@ def grid_coords(n: int, dim: int, bc: str) -> tuple[list, float]:
     return np.meshgrid(*([x] * dim), indexing="ij"), h
 
 
+def rotated_tensor(eps: float, angle: float) -> np.ndarray:
+    """``K = R diag(1, eps) R^T`` with the strong axis at ``angle`` degrees from x."""
+    t = math.radians(angle)
+    c, s = math.cos(t), math.sin(t)
+    R = np.array([[c, -s], [s, c]])
+    return R @ np.diag([1.0, eps]) @ R.T
+
+
+def tensor_stencil(K: np.ndarray, n: int, h: float) -> np.ndarray:
+    """The 9-point stencil of ``div(K grad u)`` for a constant 2x2 ``K`` (full grid)."""
+    off = np.zeros(9)
+    ih2 = 1.0 / (h * h)
+    off[4] = -2.0 * (K[0, 0] + K[1, 1]) * ih2
+    off[1] = off[7] = K[0, 0] * ih2          # (-1, 0), (1, 0)
+    off[3] = off[5] = K[1, 1] * ih2          # (0, -1), (0, 1)
+    off[0] = off[8] = 0.5 * K[0, 1] * ih2    # (-1, -1), (1, 1): 2 K12 / (4 h^2)
+    off[2] = off[6] = -0.5 * K[0, 1] * ih2   # (-1, 1), (1, -1)
+    return np.ascontiguousarray(np.broadcast_to(off[:, None, None], (9, n, n)))
+
+
 @dataclass(frozen=True)
 class EllipticProblem(Problem):
-    """A catalogue problem built from a manufactured or series solution.
-
-    ``coefficient``: ``"one"`` (k = 1), ``"anisotropic"`` (per-axis constants
-    ``kdiag`` of the solution) or ``"inclusion"`` (k = ``contrast`` inside
-    the centred cube of side ``inclusion_size``, 1 outside; no exact u).
-    ``source_mean`` is added to the source (periodic problems only).
-    """
+    """A catalogue problem built from a manufactured or series solution (module notes)."""
 
     name: str
     dim: int
@@ -52,56 +93,118 @@ class EllipticProblem(Problem):
     coefficient: str = "one"
     contrast: float = 1.0
     inclusion_size: float = 0.25
+    cells: int = 4
+    eps: float = 1.0
+    angle: float = 0.0
     source_mean: float = 0.0
     solve_options: dict = field(default_factory=dict)
     requires: frozenset = REQUIRES
     gamma: None = None
     t_end: None = None
 
+    def __post_init__(self):
+        if self.coefficient not in COEFFICIENTS:
+            raise ValueError(f"{self.name}: unknown coefficient {self.coefficient!r}; "
+                             f"known: {', '.join(COEFFICIENTS)}")
+        positive(self.contrast, f"{self.name}: contrast (the coefficient inside)")
+        positive(self.eps, f"{self.name}: eps (the anisotropy ratio)")
+        finite(self.angle, f"{self.name}: angle")
+        finite(self.source_mean, f"{self.name}: source_mean")
+        if not 0.0 < positive(self.inclusion_size, f"{self.name}: inclusion_size") < 1.0:
+            raise ValueError(f"{self.name}: inclusion_size must lie in (0, 1); got "
+                             f"{self.inclusion_size!r}")
+        if not is_int(self.cells) or self.cells < 2:
+            raise ValueError(f"{self.name}: cells must be an integer >= 2; got {self.cells!r}")
+        if self.coefficient == "rotated" and (self.dim != 2 or self.bc == "neumann"):
+            raise ValueError(f"{self.name}: rotated anisotropy is 2-d, Dirichlet or periodic")
+
     @property
     def constant_coefficient(self) -> bool:
         """Whether k = 1 (the plain Laplacian): the transform solvers need it."""
         return self.coefficient == "one"
+
+    @property
+    def operator(self) -> str:
+        """What the solvers see: ``one`` (k = 1), ``k`` (5-/7-point) or ``stencil``."""
+        return OPERATOR_KIND[self.coefficient]
+
+    def tensor(self) -> np.ndarray:
+        """The constant diffusion tensor ``K`` (identity unless anisotropic)."""
+        if self.coefficient == "anisotropic":
+            return np.diag([self.eps] + [1.0] * (self.dim - 1))
+        if self.coefficient == "rotated":
+            return rotated_tensor(self.eps, self.angle)
+        return np.eye(self.dim)
 
     def params(self) -> dict:
         out = {"bc": self.bc, "coefficient": self.coefficient}
         if self.solution is not None:
             out["solution"] = type(self.solution).__name__
             out.update(self.solution.params())
-        if self.coefficient == "inclusion":
-            out.update(contrast=self.contrast, inclusion_size=self.inclusion_size)
-        if self.bc == "periodic":
+        if self.coefficient in ("inclusion", "checkerboard"):
+            out["contrast"] = self.contrast
+            out.update({"inclusion_size": self.inclusion_size} if self.coefficient ==
+                       "inclusion" else {"cells": self.cells})
+        if self.coefficient in ("anisotropic", "rotated"):
+            out["eps"] = self.eps
+        if self.coefficient == "rotated":
+            out["angle"] = self.angle
+        if self.bc != "dirichlet":
             out["source_mean"] = self.source_mean
         out.update(self.solve_options)
         return out
 
     def reference(self) -> object | None:
         """The exact continuous solution ``u(*x)``, or None."""
-        return self.solution if self.coefficient != "inclusion" else None
+        return None if self.coefficient in ("inclusion", "checkerboard") else self.solution
+
+    def memory_bytes(self, n: int) -> int:
+        """Peak bytes of ``build(n)``: its arrays and the temporaries that make them."""
+        arrays = 3 + self.dim + 4  # f, exact, boundary; coordinates; source temporaries
+        arrays += {"one": 0, "k": 2 * self.dim, "stencil": 9}[self.operator]
+        return int(arrays * 8 * float(n) ** self.dim)
+
+    def _coefficient(self, X, shape):
+        if self.coefficient == "inclusion":
+            inside = np.ones(shape, dtype=bool)
+            for c in X:
+                inside &= np.abs(c - 0.5) <= self.inclusion_size / 2
+            return np.where(inside, self.contrast, 1.0)
+        if self.coefficient == "checkerboard":
+            cell = sum(np.clip(np.floor(self.cells * c - 1e-9), 0, None) for c in X)
+            return np.where(cell.astype(np.int64) % 2 == 1, self.contrast, 1.0)
+        if self.coefficient == "anisotropic":
+            return np.ascontiguousarray(np.stack([np.full(shape, d)
+                                                  for d in np.diag(self.tensor())]))
+        return None
 
     def build(self, n: int) -> GridProblem:
         """The discrete problem on ``n`` points per side."""
         X, h = grid_coords(n, self.dim, self.bc)
         shape = X[0].shape
-        k = None
-        if self.coefficient == "inclusion":
-            inside = np.ones(shape, dtype=bool)
-            for c in X:
-                inside &= np.abs(c - 0.5) <= self.inclusion_size / 2
-            k = np.where(inside, self.contrast, 1.0)
-            f = np.ones(shape)
-            exact = None
+        k = self._coefficient(X, shape)
+        stencil = tensor_stencil(self.tensor(), n, h) if self.coefficient == "rotated" \
+            else None
+        if self.reference() is None:
+            f, exact = np.ones(shape), None
         else:
-            sol = self.solution
-            if self.coefficient == "anisotropic":
-                k = np.stack([np.full(shape, ka) for ka in sol.kdiag])
-            f = np.ascontiguousarray(sol.source(*X) + self.source_mean)
-            exact = sol(*X)
+            f = self.solution.source(*X, K=self.tensor())
+            exact = self.solution(*X)
+        del X
         boundary = None
         if self.bc == "dirichlet":
             boundary = exact.copy() if exact is not None else np.zeros(shape)
-        return GridProblem(f=f, h=h, bc=self.bc, boundary=boundary, k=k,
-                           exact=exact, name=self.name)
+        grid = GridProblem(f=np.ascontiguousarray(f, dtype=float), h=h, bc=self.bc,
+                           boundary=boundary, k=k, exact=exact, name=self.name,
+                           stencil=stencil)
+        if self.bc == "neumann":  # compatible source, zero-mean exact solution
+            w = grid.weights()
+            np.subtract(grid.f, np.sum(w * grid.f) / np.sum(w), out=grid.f)
+            if exact is not None:
+                exact -= np.sum(w * exact) / np.sum(w)
+        if self.source_mean:
+            np.add(grid.f, self.source_mean, out=grid.f)
+        return grid
 
 
 @dataclass(frozen=True)
@@ -119,8 +222,15 @@ class LaplaceBox(Problem):
     gamma: None = None
     t_end: None = None
 
+    operator: str = "one"
+    constant = True
+
     def params(self) -> dict:
         return {"bc": self.bc, "top_value": 1.0, "series_tol": self.tol}
+
+    def memory_bytes(self, n: int) -> int:
+        """Peak bytes of ``build(n)`` (f, boundary, exact; the series' temporaries)."""
+        return int(10 * 8 * float(n) ** 2)
 
     def reference(self) -> object | None:
         return LaplaceBoxSeries(self.tol)
@@ -135,29 +245,53 @@ class LaplaceBox(Problem):
 
 def catalogue() -> dict:
     """Name -> problem, in catalogue order."""
+    es2, es3 = "sin(pi x) sin(pi y) e^(x + y/2)", "prod sin(pi x_a) e^(c_a x_a)"
     probs = [
         LaplaceBox(),
-        EllipticProblem("poisson-2d", 2, "Dirichlet Poisson, u = sin(pi x) sin(pi y)",
+        EllipticProblem("poisson-2d", 2, f"Dirichlet Poisson, u = {es2} (many modes)",
+                        solution=ExpSine(2)),
+        EllipticProblem("poisson-3d", 3, f"Dirichlet Poisson, u = {es3}, c = (1, 1/2, 1/4)",
+                        solution=ExpSine(3)),
+        EllipticProblem("poisson-2d-sine", 2, "Dirichlet Poisson, u = sin(pi x) sin(pi y) "
+                        "(an eigenvector: CG converges in one step)",
                         solution=SineProduct(2)),
-        EllipticProblem("poisson-3d", 3, "Dirichlet Poisson, u = sin(pi x) sin(pi y) sin(pi z)",
-                        solution=SineProduct(3)),
+        EllipticProblem("poisson-3d-sine", 3, "Dirichlet Poisson, u = sin(pi x) sin(pi y) "
+                        "sin(pi z) (an eigenvector)", solution=SineProduct(3)),
         EllipticProblem("poisson-2d-poly", 2, "Dirichlet Poisson, u = (x(1-x) y(1-y))^2",
                         solution=PolynomialBubble(2)),
         EllipticProblem("poisson-3d-poly", 3, "Dirichlet Poisson, u = prod (x_a(1-x_a))^2",
                         solution=PolynomialBubble(3)),
         EllipticProblem("periodic-2d", 2, "periodic Poisson on the unit torus, "
-                        "u = sin(2 pi x) cos(4 pi y), zero-mean source",
-                        bc="periodic", solution=PeriodicTrig(2, modes=(1, 2))),
+                        "u = exp(sin(2 pi x) + cos(2 pi y)) - I_0(1)^2 (every mode)",
+                        bc="periodic", solution=PeriodicExp(2)),
+        EllipticProblem("periodic-2d-trig", 2, "periodic Poisson, u = sin(2 pi x) "
+                        "cos(4 pi y) (an eigenvector)", bc="periodic",
+                        solution=PeriodicTrig(2, modes=(1, 2))),
         EllipticProblem("periodic-2d-mean", 2, "periodic-2d with 1 added to the source "
                         "(no solution exists); solved with the mean removed",
-                        bc="periodic", solution=PeriodicTrig(2, modes=(1, 2)),
-                        source_mean=1.0, solve_options={"remove_mean": True}),
+                        bc="periodic", solution=PeriodicExp(2), source_mean=1.0,
+                        solve_options={"remove_mean": True}),
+        EllipticProblem("neumann-2d", 2, "pure Neumann Poisson, u = prod x_a^2 (1-x_a)^2 "
+                        "(1+x_a), zero-mean solution", bc="neumann",
+                        solution=NeumannBubble(2)),
+        EllipticProblem("neumann-2d-mean", 2, "neumann-2d with 1 added to the source (no "
+                        "solution exists); solved with the mean removed", bc="neumann",
+                        solution=NeumannBubble(2), source_mean=1.0,
+                        solve_options={"remove_mean": True}),
         EllipticProblem("high-contrast", 2, "div(k grad u) = 1, u = 0 on the boundary; "
                         "k = 1e6 in the centred square of side 1/4, 1 outside",
                         coefficient="inclusion", contrast=1e6),
-        EllipticProblem("anisotropic", 2, "eps u_xx + u_yy = f, eps = 1e-3, "
-                        "u = sin(pi x) sin(pi y)", coefficient="anisotropic",
-                        solution=SineProduct(2, kdiag=(1e-3, 1.0))),
+        EllipticProblem("checkerboard", 2, "div(k grad u) = 1, u = 0 on the boundary; "
+                        "k = 1e6 on the odd cells of a 4 x 4 board, 1 on the others",
+                        coefficient="checkerboard", contrast=1e6),
+        EllipticProblem("anisotropic", 2, f"eps u_xx + u_yy = f, eps = 1e-3, u = {es2}",
+                        coefficient="anisotropic", eps=1e-3, solution=ExpSine(2)),
+        EllipticProblem("anisotropic-sine", 2, "eps u_xx + u_yy = f, eps = 1e-3, "
+                        "u = sin(pi x) sin(pi y) (an eigenvector)",
+                        coefficient="anisotropic", eps=1e-3, solution=SineProduct(2)),
+        EllipticProblem("rotated-anisotropic", 2, "div(K grad u) = f, K with eigenvalues "
+                        f"1 and eps = 1e-3, strong axis at 30 degrees; u = {es2}",
+                        coefficient="rotated", eps=1e-3, angle=30.0, solution=ExpSine(2)),
         EllipticProblem("harmonic-dirichlet", 2, "Laplace, inhomogeneous Dirichlet data "
                         "from u = exp(pi (x-1)) sin(pi y)", solution=HarmonicExp(2)),
         EllipticProblem("harmonic-dirichlet-3d", 3, "Laplace, Dirichlet data from "

@@ -13,10 +13,15 @@ prepare(problem, x0=None, remove_mean=False) -> (u, f, info)
     Fresh iterate (``x0`` or zeros, Dirichlet values imposed), the source to
     solve with (checked for compatibility on singular problems) and an info
     dict recording ``mean_removed`` when a source mean was subtracted.
-finish(problem, u, f, method, iterations, history, converged, reason, t0, info)
-    -> SolveResult
+finish(problem, u, f, method, iterations, history, converged, reason, t0, info,
+       status=None, monitor=None) -> SolveResult
     Normalises singular solutions to zero weighted mean, appends the true
-    final residual to the history and stamps the wall time since ``t0``.
+    final residual to the history, stamps the wall time since ``t0``, sets
+    the status and the measured convergence factor and, given the run's
+    ``stopping.Monitor``, records ``maxiter``, ``expected_iterations`` and
+    ``residual_floor`` (a stagnation at that floor says so in its reason).
+convergence_factor(history) -> float | None
+    ``(r_k / r_0)^(1/k)`` of a residual history.
 """
 
 from __future__ import annotations
@@ -27,7 +32,11 @@ from collections.abc import Sequence
 import numpy as np
 
 from .grid import GridProblem, SolveResult
-from .operators import check_compatible, residual_norm, weighted_mean
+from .operators import check_compatible, residual_floor, residual_norm, weighted_mean
+
+FLOOR_MARGIN = 10.0
+"""A stagnated residual within this factor of ``operators.residual_floor`` is
+reported as the round-off floor."""
 
 COMMON_OPTIONS = frozenset({"atol", "rtol", "tol", "stop", "maxiter", "x0",
                             "remove_mean", "parallel"})
@@ -77,20 +86,47 @@ def prepare(problem: GridProblem, x0: np.ndarray | None = None,
     return problem.initial_guess(x0), f, info
 
 
+def convergence_factor(history: Sequence[float] | np.ndarray) -> float | None:
+    """Mean residual reduction per iteration, ``(r_k / r_0)^(1/k)``; None when
+    there is no iteration or the history is not positive and finite."""
+    h = np.asarray(history, dtype=float)
+    if h.size < 2 or not (np.isfinite(h[0]) and np.isfinite(h[-1])) or h[0] <= 0:
+        return None
+    if h[-1] <= 0:
+        return 0.0
+    return float((h[-1] / h[0]) ** (1.0 / (h.size - 1)))
+
+
 def finish(problem: GridProblem, u: np.ndarray, f: np.ndarray, method: str,
            iterations: int, history: Sequence[float] | np.ndarray, converged: bool,
-           reason: str, t0: float, info: dict) -> SolveResult:
+           reason: str, t0: float, info: dict, status: str | None = None,
+           monitor=None) -> SolveResult:
     """Build the ``SolveResult`` of a finished solve.
 
     ``history`` holds the residual norms of the iterates before the last; the
     true residual of ``u`` is appended. Singular solutions are shifted to
     zero weighted mean (in place) and the wall time runs from ``t0``
-    (``time.perf_counter``).
+    (``time.perf_counter``). ``status`` defaults to ``"converged"`` or
+    ``"maxiter"`` from ``converged``.
     """
-    if problem.singular:
+    if problem.singular and np.all(np.isfinite(u)):
         u -= weighted_mean(problem, u)
     wall = time.perf_counter() - t0
     hist = np.append(np.asarray(history, dtype=float), residual_norm(problem, u, f))
+    if status is None:
+        status = "converged" if converged else "maxiter"
+    if monitor is not None:
+        info.update(maxiter=int(monitor.maxiter), maxiter_default=monitor.maxiter_default,
+                    expected_iterations=float(monitor.expected))
+    factor = convergence_factor(hist) if iterations > 0 else None
+    if monitor is not None and np.all(np.isfinite(u)):
+        floor = residual_floor(problem, u, f)
+        info["residual_floor"] = floor
+        if status == "stagnated" and hist[-1] <= FLOOR_MARGIN * floor:
+            reason += (f"; this is the round-off floor of the residual (~{floor:.1e}, "
+                       "operators.residual_floor): the tolerance asks for less than "
+                       "float64 allows")
     return SolveResult(u=u, iterations=int(iterations), residual_history=hist,
                        converged=bool(converged), stop_reason=reason,
-                       wall_seconds=wall, method=method, info=info)
+                       wall_seconds=wall, method=method, info=info, status=status,
+                       factor=factor)

@@ -25,7 +25,7 @@ import scipy.sparse as sp
 from scipy.sparse.linalg import splu
 
 from .common import check_parallel, finish, prepare
-from .grid import GridProblem, SolveResult
+from .grid import GridProblem, SolveResult, stencil_offsets
 from .stopping import check_arguments
 
 
@@ -55,6 +55,8 @@ def assemble(problem: GridProblem) -> tuple[sp.csr_matrix, np.ndarray, np.ndarra
     b : ndarray
         The source on the unknowns with the Dirichlet data moved into it.
     """
+    if problem.stencil is not None:
+        return _assemble_stencil(problem)
     n, dim, h2 = problem.n, problem.dim, problem.h ** 2
     shape = problem.f.shape
     flat = np.arange(problem.f.size).reshape(shape)
@@ -92,6 +94,37 @@ def assemble(problem: GridProblem) -> tuple[sp.csr_matrix, np.ndarray, np.ndarra
     vals.append(diag)
     A = sp.csr_matrix((np.concatenate(vals) / h2, (np.concatenate(rows),
                                                    np.concatenate(cols))),
+                      shape=(unknowns.size, unknowns.size))
+    return A, unknowns, b
+
+
+def _assemble_stencil(problem):
+    """``assemble`` for a general-stencil problem (``GridProblem.stencil``)."""
+    dim, n, shape = problem.dim, problem.n, problem.f.shape
+    flat = np.arange(problem.f.size).reshape(shape)
+    dirichlet = problem.bc == "dirichlet"
+    inner = (slice(1, -1),) * dim if dirichlet else (slice(None),) * dim
+    ufull = problem.initial_guess() if dirichlet else np.zeros(shape)
+    unknowns = flat[inner].ravel()
+    pos = np.full(problem.f.size, -1)
+    pos[unknowns] = np.arange(unknowns.size)
+    me = np.arange(unknowns.size)
+    b = problem.f[inner].ravel().copy()
+    rows, cols, vals = [], [], []
+    for s, o in enumerate(stencil_offsets(dim)):
+        nb = flat
+        for a, d in enumerate(o):
+            if d:
+                nb = np.roll(nb, -int(d), axis=a)  # nb[idx] = flat[idx + o] (wraps)
+        nb = nb[inner].ravel()
+        c = problem.stencil[s][inner].ravel()
+        col = pos[nb]
+        known = col < 0  # a Dirichlet boundary node: its value moves to b
+        b[known] -= c[known] * ufull.ravel()[nb[known]]
+        rows.append(me[~known])
+        cols.append(col[~known])
+        vals.append(c[~known])
+    A = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
                       shape=(unknowns.size, unknowns.size))
     return A, unknowns, b
 

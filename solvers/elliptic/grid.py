@@ -29,6 +29,15 @@ weighted mean.
 ``k`` may be nodal and isotropic, shape ``(n,)*dim``, or diagonal anisotropic,
 shape ``(dim,) + (n,)*dim`` (one nodal coefficient per axis). Face values are
 harmonic means of the two nodes, see ``face_coefficients``.
+
+A general operator (a full tensor ``K``, e.g. rotated anisotropy, whose
+mixed derivatives need the corner neighbours) is given instead as
+``stencil``: ``S[s, idx]`` of shape ``(3**dim,) + (n,)*dim``, so that
+``(L u)_idx = sum_s S[s, idx] u[idx + offset_s]`` with offset
+``(s // 3 - 1, s % 3 - 1)`` in 2-d and ``(s // 9 - 1, (s // 3) % 3 - 1,
+s % 3 - 1)`` in 3-d (``STENCIL_OFFSETS``), the ``1/h^2`` included. It must
+be symmetric with a negative centre, on Dirichlet or periodic grids; rows of
+Dirichlet boundary nodes are ignored.
 """
 
 from __future__ import annotations
@@ -40,6 +49,16 @@ import numpy as np
 BOUNDARY_KINDS = ("dirichlet", "periodic", "neumann")
 BC_CODE = {"dirichlet": 0, "periodic": 1, "neumann": 2}
 MIN_POINTS = 3
+STENCIL_SYMMETRY_RTOL = 1e-12
+"""Relative tolerance of the symmetry check of a general stencil."""
+
+
+def stencil_offsets(dim: int) -> np.ndarray:
+    """(3**dim, dim) offsets of the entries of a general ``stencil``."""
+    r = (-1, 0, 1)
+    if dim == 2:
+        return np.array([(a, b) for a in r for b in r])
+    return np.array([(a, b, c) for a in r for b in r for c in r])
 
 
 @dataclass(frozen=True, eq=False)
@@ -64,6 +83,8 @@ class GridProblem:
         The exact continuous solution sampled on the grid, when known.
     name : str
         Label used in reports.
+    stencil : ndarray or None
+        A general symmetric operator instead of ``k`` (module notes).
     """
 
     f: np.ndarray
@@ -73,6 +94,7 @@ class GridProblem:
     k: np.ndarray | None = None
     exact: np.ndarray | None = None
     name: str = ""
+    stencil: np.ndarray | None = None
     cache: dict = field(default_factory=dict, repr=False, compare=False)
 
     def __post_init__(self):
@@ -153,6 +175,13 @@ class SolveResult:
         Whether the stopping rule was met (never True when ``maxiter`` ran out).
     stop_reason : str
         Human-readable reason, e.g. ``"step < atol"`` or ``"maxiter reached"``.
+    status : str
+        ``"converged"``, ``"maxiter"``, ``"stagnated"`` or ``"diverged"``
+        (``stopping.STATUSES``); direct methods report ``"converged"``.
+    factor : float or None
+        Measured convergence factor: the mean residual reduction per
+        iteration, ``(r_k / r_0)^(1/k)`` over the whole run (None for direct
+        methods and runs of zero iterations).
     wall_seconds : float
         Wall time of the solve, excluding JIT compilation where measurable.
     true_error_max : float or None
@@ -171,6 +200,8 @@ class SolveResult:
     true_error_max: float | None = None
     method: str = ""
     info: dict = field(default_factory=dict)
+    status: str = ""
+    factor: float | None = None
 
 
 def impose_boundary(u: np.ndarray, boundary: np.ndarray) -> None:
@@ -222,8 +253,49 @@ def validate(p: GridProblem) -> None:
                 f"{(f.ndim,) + f.shape} (one coefficient per axis)")
         if not np.all(np.isfinite(k)) or np.any(k <= 0):
             raise ValueError("k must be finite and > 0 everywhere")
+    if p.stencil is not None:
+        _check_stencil(p)
     if p.exact is not None:
         _check_array("exact", p.exact, f.shape)
+
+
+def _check_stencil(p):
+    S, dim = p.stencil, p.f.ndim
+    if p.k is not None:
+        raise ValueError("give either k or stencil, not both")
+    if p.bc == "neumann":
+        raise ValueError("a general stencil is supported on dirichlet and periodic grids "
+                         "(the Neumann mirror of corner couplings is not defined here)")
+    want = (3 ** dim,) + p.f.shape
+    if (not isinstance(S, np.ndarray) or S.dtype != np.float64
+            or not S.flags.c_contiguous or S.shape != want):
+        raise ValueError(f"stencil must be a C-contiguous float64 array of shape {want}")
+    if not np.all(np.isfinite(S)):
+        raise ValueError("stencil contains NaN or infinite values")
+    inner = (slice(1, -1),) * dim if p.bc == "dirichlet" else (slice(None),) * dim
+    centre = S[(3 ** dim) // 2]
+    if np.any(centre[inner] >= 0):
+        raise ValueError("stencil centre must be < 0 at every unknown (L-form)")
+    offs = stencil_offsets(dim)
+    scale = float(np.max(np.abs(centre[inner])))
+    n = p.n
+    for s, o in enumerate(offs):
+        opp = 3 ** dim - 1 - s  # the offset -o
+        if s >= opp:
+            continue
+        if p.bc == "periodic":
+            mine = S[s]
+            theirs = np.roll(S[opp], shift=tuple(-int(x) for x in o), axis=tuple(range(dim)))
+        else:  # pairs of interior nodes idx, idx + o
+            lo = [max(1, 1 - int(x)) for x in o]
+            hi = [min(n - 1, n - 1 - int(x)) for x in o]
+            mine = S[s][tuple(slice(a, b) for a, b in zip(lo, hi))]
+            theirs = S[opp][tuple(slice(a + int(x), b + int(x))
+                                  for a, b, x in zip(lo, hi, o))]
+        if np.any(np.abs(mine - theirs) > STENCIL_SYMMETRY_RTOL * scale):
+            raise ValueError("stencil is not symmetric (coupling of a node to its "
+                             f"neighbour at offset {tuple(int(x) for x in o)} differs "
+                             "from the neighbour's back)")
 
 
 def _check_array(name, a, shape):

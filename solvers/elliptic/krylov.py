@@ -6,7 +6,7 @@ cg(problem, *, atol, rtol, tol, stop, maxiter, x0, remove_mean, parallel)
     -> SolveResult
     The common method signature (``solvers.elliptic.methods``).
 pcg(problem, precondition, *, atol, rtol, tol, stop, maxiter, x0, remove_mean,
-    name="pcg") -> SolveResult
+    name="pcg", per_decade=None) -> SolveResult
     ``precondition(r) -> z`` maps a full-grid residual (zero on Dirichlet
     boundary nodes) to an approximate solution ``z`` of ``L z = r`` (e.g. one
     symmetric multigrid V-cycle from a zero guess). It must be a fixed
@@ -21,7 +21,17 @@ results). ``L`` is negative definite on Dirichlet problems, which CG handles
 unchanged (it is CG on ``-L``). Inner products use ``GridProblem.weights`` for
 Neumann problems, where ``L`` is self-adjoint in that weighted product;
 singular problems are projected onto zero mean. The stopping test uses the
-recursively updated residual; the last history entry is the true residual.
+recursively updated residual; when it is met, the true residual is computed
+and must meet the rule too, else it replaces the recursive one and the
+iteration goes on (the recursive residual of CG can fall far below what the
+iterate achieves in floating point). The last history entry is the true
+residual.
+
+Honest stopping (``stopping.Monitor``): the default ``maxiter`` and the
+stagnation window follow the expected work (``budget.per_decade``: CG's
+model bound with ``kappa = cot^2(pi h / 2)``; for a preconditioned run the
+caller's estimate); stagnation and divergence end the run with their status.
+Works on general-stencil problems too (``operators.apply_operator``).
 """
 
 from __future__ import annotations
@@ -31,6 +41,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from .budget import per_decade as model_work
 from .common import check_parallel, finish, prepare
 from .grid import GridProblem, SolveResult
 from .operators import (
@@ -40,7 +51,7 @@ from .operators import (
     weighted_mean,
     zero_boundary,
 )
-from .stopping import make_rule
+from .stopping import CG_PATIENCE, make_rule
 
 
 def cg(problem: GridProblem, *, atol: float | None = None, rtol: float | None = None,
@@ -75,7 +86,7 @@ def pcg(problem: GridProblem, precondition: Callable[[np.ndarray], np.ndarray] |
         *, atol: float | None = None, rtol: float | None = None,
         tol: float | None = None, stop: str = "residual", maxiter: int | None = None,
         x0: np.ndarray | None = None, remove_mean: bool = False,
-        name: str = "pcg") -> SolveResult:
+        name: str = "pcg", per_decade: float | None = None) -> SolveResult:
     """Preconditioned conjugate gradients (see module docstring).
 
     Parameters
@@ -88,6 +99,9 @@ def pcg(problem: GridProblem, precondition: Callable[[np.ndarray], np.ndarray] |
         As in :func:`cg`.
     name : str
         Method name recorded in the result.
+    per_decade : float, optional
+        Expected iterations per decade of residual reduction (default: the
+        model estimate of plain CG).
 
     Returns
     -------
@@ -120,12 +134,16 @@ def pcg(problem: GridProblem, precondition: Callable[[np.ndarray], np.ndarray] |
 
     bnorm = source_norm(problem)
     r = project(residual(problem, u, f))
+    rnorm = float(np.linalg.norm(r.ravel()))
+    mon = rule.monitor(model_work("cg", problem) if per_decade is None else per_decade,
+                       bnorm, rnorm, patience=CG_PATIENCE)
+    rule = mon.rule
     z = apply_m(r)
     p = z.copy()
     rz = dot(r, z)
     history = []
-    it, done, converged, reason = 0, False, False, ""
-    rnorm = float(np.linalg.norm(r.ravel()))
+    replaced = 0
+    it, done, converged, reason, status = 0, False, False, "", None
     if rule.kind == "residual":
         done, converged, reason = rule.check(0, rnorm=rnorm, bnorm=bnorm)
     elif rule.kind == "iterations" or rule.maxiter == 0:
@@ -145,7 +163,16 @@ def pcg(problem: GridProblem, precondition: Callable[[np.ndarray], np.ndarray] |
         it += 1
         rnorm = float(np.linalg.norm(r.ravel()))
         step = abs(alpha) * float(np.max(np.abs(p))) if rule.kind == "step" else None
-        done, converged, reason = rule.check(it, step=step, rnorm=rnorm, bnorm=bnorm)
+        done, converged, status, reason = mon.check(it, rnorm, step=step)
+        if done and converged and rule.kind == "residual":
+            # the recursive residual can fall below what the iterate achieves
+            # (round-off): accept only a true residual that meets the rule
+            true_r = project(residual(problem, u, f))
+            rnorm = float(np.linalg.norm(true_r.ravel()))
+            if rnorm >= rule.threshold(bnorm) and rnorm > 0.0:
+                r = true_r  # residual replacement; the monitor judges the rest
+                replaced += 1
+                done, converged, status, reason = mon.check(it, rnorm, step=step)
         if done:
             break
         z = apply_m(r)
@@ -154,5 +181,7 @@ def pcg(problem: GridProblem, precondition: Callable[[np.ndarray], np.ndarray] |
         p += z
         rz = rz_new
     info["preconditioned"] = precondition is not None
-    return finish(problem, u, f, name, it, history, converged, reason, t0, info)
+    info["residual_replacements"] = replaced
+    return finish(problem, u, f, name, it, history, converged, reason, t0, info,
+                  status=status, monitor=mon)
 

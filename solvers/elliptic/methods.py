@@ -84,8 +84,8 @@ METHOD_OPTIONS = {
     "dst": frozenset({"workers"}),
     "fft": frozenset({"workers"}),
     "direct": frozenset(),
-    "multigrid": frozenset({"cycle", "pre", "post", "fmg"}),
-    "mg-cg": frozenset({"pre", "post"}),
+    "multigrid": frozenset({"cycle", "pre", "post", "fmg", "coarsening", "smoother"}),
+    "mg-cg": frozenset({"pre", "post", "cycle", "coarsening", "smoother"}),
 }
 
 DIRECT_METHODS = frozenset({"dst", "fft", "direct"})

@@ -18,6 +18,15 @@ zero_boundary(a) -> None
 check_compatible(problem, remove_mean=False) -> (f, mean_removed)
     For singular problems (periodic, Neumann) the source must have zero
     weighted mean; returns the source to use.
+residual_floor(problem, u, f=None) -> float
+    The residual norm that rounding alone leaves: ``eps ||(|A| |u| + |f|)||``
+    over the unknowns (``|A|`` the absolute row weights), the smallest
+    ``||f - L u||`` a float64 iterate can be expected to reach. With a
+    coefficient contrast of ``10^6`` on 257^2 it is ``~1e-6 ||f||``: a
+    relative tolerance below that cannot be met by any method.
+
+General-stencil problems (``GridProblem.stencil``) are applied by
+``apply_stencil2d``/``apply_stencil3d``.
 
 Kernels (numba, serial and parallel over the first axis) are
 ``apply2d``/``apply3d(u, kf, has_k, bc, h, out)``, callable from other kernels.
@@ -78,6 +87,37 @@ def _apply3d_py(u, kf, has_k, bc, h, out):
                 out[i, j, l] = (s - d * u[i, j, l]) * ih2
 
 
+def _apply_stencil2d_py(u, S, im, ip, lo, hi, out):
+    for i in prange(lo, hi):
+        a = im[i]
+        b = ip[i]
+        for j in range(lo, hi):
+            c = im[j]
+            d = ip[j]
+            out[i, j] = (S[0, i, j] * u[a, c] + S[1, i, j] * u[a, j] + S[2, i, j] * u[a, d]
+                         + S[3, i, j] * u[i, c] + S[4, i, j] * u[i, j]
+                         + S[5, i, j] * u[i, d] + S[6, i, j] * u[b, c]
+                         + S[7, i, j] * u[b, j] + S[8, i, j] * u[b, d])
+
+
+def _apply_stencil3d_py(u, S, im, ip, lo, hi, out):
+    for i in prange(lo, hi):
+        for j in range(lo, hi):
+            for l in range(lo, hi):
+                s = 0.0
+                for t in range(27):
+                    x = i if t // 9 == 1 else (im[i] if t // 9 == 0 else ip[i])
+                    y = j if (t // 3) % 3 == 1 else (im[j] if (t // 3) % 3 == 0 else ip[j])
+                    z = l if t % 3 == 1 else (im[l] if t % 3 == 0 else ip[l])
+                    s += S[t, i, j, l] * u[x, y, z]
+                out[i, j, l] = s
+
+
+apply_stencil2d = njit(cache=True, parallel=True)(_apply_stencil2d_py)
+apply_stencil3d = njit(cache=True, parallel=True)(_apply_stencil3d_py)
+apply_stencil2d_serial = njit(cache=True)(_apply_stencil2d_py)
+apply_stencil3d_serial = njit(cache=True)(_apply_stencil3d_py)
+
 apply2d = njit(cache=True, parallel=True)(_apply2d_py)
 apply3d = njit(cache=True, parallel=True)(_apply3d_py)
 apply2d_serial = njit(cache=True)(_apply2d_py)
@@ -98,8 +138,17 @@ def apply_operator(problem, u: np.ndarray) -> np.ndarray:
     ndarray
     """
     u = _as_grid(problem, u, "u")
-    kf, has_k = kernel_faces(problem)
     out = np.zeros_like(u)
+    if problem.stencil is not None:
+        big = u.size >= PARALLEL_MIN_POINTS
+        if problem.dim == 2:
+            kern = apply_stencil2d if big else apply_stencil2d_serial
+        else:
+            kern = apply_stencil3d if big else apply_stencil3d_serial
+        im, ip, lo, hi = _stencil_maps(problem.n, problem.bc)
+        kern(u, problem.stencil, im, ip, lo, hi, out)
+        return out
+    kf, has_k = kernel_faces(problem)
     if u.size >= PARALLEL_MIN_POINTS:
         kern = apply2d if problem.dim == 2 else apply3d
     else:
@@ -156,6 +205,33 @@ def check_compatible(problem, remove_mean: bool = False) -> tuple[np.ndarray, fl
     return problem.f - mean, mean
 
 
+def row_weights(problem) -> np.ndarray:
+    """Absolute row sums of the operator, ``sum_j |L_ij|``, on the full grid."""
+    if "row_weights" not in problem.cache:
+        if problem.stencil is not None:
+            w = np.abs(problem.stencil).sum(axis=0)
+        else:
+            kf = problem.face_coefficients()
+            diag = np.zeros(problem.f.shape)
+            for a in range(problem.dim):
+                if kf is None:
+                    diag += 2.0
+                else:
+                    diag += kf[a] + np.roll(kf[a], 1, axis=a)
+            w = 2.0 * diag / problem.h ** 2  # zero-row-sum: |off-diagonals| = |diagonal|
+        problem.cache["row_weights"] = w
+    return problem.cache["row_weights"]
+
+
+def residual_floor(problem, u: np.ndarray, f: np.ndarray | None = None) -> float:
+    """``eps ||(|A| |u| + |f|)||_2`` over the unknowns (module notes)."""
+    f = problem.f if f is None else f
+    term = row_weights(problem) * np.abs(u) + np.abs(f)
+    if problem.bc == "dirichlet":
+        term = term[(slice(1, -1),) * problem.dim]
+    return float(np.finfo(float).eps * np.linalg.norm(term.ravel()))
+
+
 def zero_boundary(r: np.ndarray) -> None:
     """Set the boundary entries of ``r`` to zero in place."""
     for axis in range(r.ndim):
@@ -164,6 +240,13 @@ def zero_boundary(r: np.ndarray) -> None:
         r[tuple(idx)] = 0.0
         idx[axis] = -1
         r[tuple(idx)] = 0.0
+
+
+def _stencil_maps(n, bc):
+    i = np.arange(n, dtype=np.int64)
+    if bc == "periodic":
+        return (i - 1) % n, (i + 1) % n, 0, n
+    return np.maximum(i - 1, 0), np.minimum(i + 1, n - 1), 1, n - 1
 
 
 def _as_grid(problem, u, name):

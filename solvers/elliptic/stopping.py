@@ -1,42 +1,135 @@
-"""Stopping rules shared by every iterative elliptic method.
+"""Stopping rules and honest stopping, shared by every iterative elliptic method.
 
 Public API
 ----------
 STOP_RULES = ("step", "residual", "iterations")
+STATUSES = ("converged", "maxiter", "stagnated", "diverged")
 make_rule(stop="residual", tol=None, *, atol=None, rtol=None, maxiter=None)
     -> StoppingRule
     ``step``: converged when ``max|u_new - u_old| < atol``.
     ``residual``: converged when ``||r|| < max(rtol * ||f||, atol)`` (the
     scipy convention; either tolerance may be left out, not both). ``||f||``
     is ``operators.source_norm`` (Dirichlet data lifted into the source).
-    ``iterations``: exactly ``maxiter`` iterations; this counts as converged
-    (reason ``"iteration count reached"``); tolerances are not used.
+    ``iterations``: exactly ``maxiter`` iterations (required); this counts as
+    converged (reason ``"iteration count reached"``); tolerances are not used.
     ``tol`` is a shorthand kept for existing scripts: it is the step rule's
     ``atol`` and the residual rule's ``rtol``; giving it together with the
-    tolerance it stands for is an error.
-    Every rule stops at ``maxiter`` (default ``DEFAULT_MAXITER``) with
-    ``converged=False`` and reason ``"maxiter reached"``.
+    tolerance it stands for is an error. ``maxiter = 0`` runs no iteration:
+    the result is the initial guess, converged only if it already meets the
+    rule.
 check_arguments(stop="residual", tol=None, *, atol=None, rtol=None, maxiter=None)
-    -> int (``maxiter`` or its default)
+    -> int | None (``maxiter``)
     Validate the values alone (the methods that solve directly accept the
     common options and ignore them, but a bad value is still refused).
-StoppingRule.check(iteration, step=None, rnorm=None, bnorm=None)
-    -> (done, converged, reason); call after each sweep or cycle.
-StoppingRule.threshold(bnorm) -> float
-    The residual norm below which the residual rule is met.
-StoppingRule.code -> int
-    0 step, 1 residual, 2 iterations (the flag the numba loops take).
+StoppingRule.monitor(per_decade, bnorm, r0) -> Monitor
+    Start watching a run: resolves the default ``maxiter`` from the method's
+    expected work and detects stagnation and divergence (below).
+Monitor.check(iteration, rnorm, step=None) -> (done, converged, status, reason)
+    Call after each iteration (sweep, cycle, CG step).
+progress(ring, state, it, rnorm, window, div_limit, threshold, maxiter, watch,
+         min_reduction) -> int
+    The compiled core of ``Monitor``, also called from the numba loops.
+
+Honest stopping
+---------------
+Every method passes ``per_decade``, its expected iterations per decade of
+residual reduction on the model problem (the constant-coefficient box of the
+same size; e.g. ``ln 10 / -ln cos(pi h)`` for Jacobi, one cycle for
+multigrid). From it:
+
+* **default maxiter** = ``MAXITER_SAFETY`` x the expected iterations for the
+  tolerance (``-log10`` of the residual reduction asked for; ``STEP_DECADES``
+  for the step rule), at least ``MIN_MAXITER``, at most ``MAXITER_CAP``;
+* **window** ``W = max(MIN_WINDOW, ceil(PATIENCE * per_decade))`` iterations, in
+  which a method running at its expected rate reduces the residual about
+  threefold (``CG_PATIENCE`` for the conjugate-gradient family, whose
+  residual is not monotone).
+
+A run ends with status
+
+* ``converged``: the rule was met;
+* ``maxiter``: the budget ran out (reason ``"maxiter reached"``);
+* ``stagnated``: the smallest residual so far fell by less than
+  ``STAGNATION_REDUCTION`` (1 %) over the last ``W`` iterations, or (residual
+  rule) at the factor measured over the last ``W`` iterations the tolerance
+  would need more iterations than ``maxiter`` leaves, so the remaining budget
+  is not spent on a run that cannot converge;
+* ``diverged``: the residual is not finite or exceeds ``DIVERGENCE_GROWTH``
+  times ``max(||r_0||, ||f||)``.
+
+Stagnation is not tested under the iteration-count rule (it asks for exactly
+``maxiter`` iterations); divergence is.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+
+import numpy as np
+from numba import njit
 
 STOP_RULES = ("step", "residual", "iterations")
-DEFAULT_MAXITER = 100_000
+STATUSES = ("converged", "maxiter", "stagnated", "diverged")
 REASON_MAXITER = "maxiter reached"
 REASON_COUNT = "iteration count reached"
+
+MAXITER_SAFETY = 10
+"""Default maxiter: this many times the expected iterations (module notes)."""
+MIN_MAXITER = 20
+MAXITER_CAP = 1_000_000
+"""The default maxiter never exceeds this (the history holds one float per iteration)."""
+STEP_DECADES = 16.0
+"""Decades of reduction the step rule is assumed to need (to round-off)."""
+MIN_WINDOW = 10
+STAGNATION_REDUCTION = 0.01
+"""A window in which the best residual falls by less than this fraction is stagnation."""
+DIVERGENCE_GROWTH = 1e4
+PATIENCE = 0.5
+"""Stagnation window in units of the expected iterations per decade."""
+CG_PATIENCE = 2.0
+"""The CG residual is not monotone: on the model problem with a smooth source it
+first grows (6x at 65^2, 18x at 257^2) and falls back below ``||r_0||`` only
+after ~0.9 x the expected iterations per decade, so CG's window is longer."""
+
+# progress() codes
+CONTINUE, STAGNATED, DIVERGED, OUT_OF_REACH = 0, 1, 2, 3
+
+
+@njit(cache=True)
+def progress(ring, state, it, rnorm, window, div_limit, threshold, maxiter, watch,
+             min_reduction) -> int:
+    """Stagnation and divergence test after iteration ``it`` (module notes).
+
+    ``state[0]`` is the smallest residual so far (start at inf), ``state[1]``
+    the last one passed, and ``ring``
+    (length ``window``, start at inf) the running minimum of the last
+    ``window`` iterations; call once with ``it = 0`` and the initial residual.
+    ``threshold`` > 0 enables the out-of-reach projection against ``maxiter``;
+    ``watch`` = 0 tests divergence only. Returns ``CONTINUE`` (0),
+    ``STAGNATED`` (1), ``DIVERGED`` (2) or ``OUT_OF_REACH`` (3).
+    """
+    state[1] = rnorm
+    if not rnorm <= div_limit:  # also catches NaN
+        return 2
+    if rnorm < state[0]:
+        state[0] = rnorm
+    best = state[0]
+    if watch == 0 or window <= 0:
+        return 0
+    slot = it % window
+    old = ring[slot]
+    ring[slot] = best
+    if it < window or best == 0.0:
+        return 0
+    if best > (1.0 - min_reduction) * old:
+        return 1
+    if threshold > 0.0 and best > threshold:
+        rate = (best / old) ** (1.0 / window)
+        need = math.log(threshold / best) / math.log(rate)
+        if it + need > maxiter:
+            return 3
+    return 0
 
 
 @dataclass(frozen=True)
@@ -46,7 +139,24 @@ class StoppingRule:
     kind: str
     atol: float
     rtol: float
-    maxiter: int
+    maxiter: int | None
+
+    def monitor(self, per_decade: float, bnorm: float, r0: float,
+                patience: float = PATIENCE) -> Monitor:
+        """Start watching a run (module notes).
+
+        Parameters
+        ----------
+        per_decade : float
+            The method's expected iterations per decade of residual reduction.
+        bnorm : float
+            ``||f||`` (``operators.source_norm``).
+        r0 : float
+            Residual norm of the initial guess.
+        patience : float
+            The window in units of ``per_decade`` (``CG_PATIENCE`` for CG).
+        """
+        return Monitor(self, per_decade, bnorm, r0, patience)
 
     @property
     def code(self) -> int:
@@ -88,14 +198,111 @@ class StoppingRule:
             met = iteration >= self.maxiter
         if met:
             return True, True, self.reason_met()
-        if iteration >= self.maxiter:
+        if self.maxiter is not None and iteration >= self.maxiter:
             return True, False, REASON_MAXITER
         return False, False, ""
 
 
+class Monitor:
+    """Watches one run: the rule, the resolved maxiter, stagnation, divergence.
+
+    Attributes
+    ----------
+    rule : StoppingRule
+        The rule with ``maxiter`` resolved.
+    expected : float
+        Expected iterations on the model problem (``per_decade`` x decades).
+    window : int
+    maxiter_default : bool
+        Whether ``maxiter`` came from the expected work.
+    """
+
+    def __init__(self, rule: StoppingRule, per_decade: float, bnorm: float, r0: float,
+                 patience: float = PATIENCE):
+        per_decade = max(float(per_decade), 1.0)
+        if rule.kind == "residual":
+            thr = rule.threshold(bnorm)
+            top = max(r0, bnorm, 1e-300)
+            decades = math.log10(top / thr) if thr > 0 else STEP_DECADES
+        else:
+            thr = 0.0
+            decades = STEP_DECADES
+        self.expected = max(decades, 1.0) * per_decade
+        self.maxiter_default = rule.maxiter is None
+        if self.maxiter_default:
+            budget = max(MIN_MAXITER, math.ceil(MAXITER_SAFETY * self.expected))
+            rule = replace(rule, maxiter=min(MAXITER_CAP, budget))
+        self.rule = rule
+        self.bnorm = bnorm
+        self.window = max(MIN_WINDOW, math.ceil(patience * per_decade))
+        self.div_limit = DIVERGENCE_GROWTH * max(r0, bnorm, 1e-300)
+        self.threshold = thr
+        self.watch = int(rule.kind in ("residual", "step"))
+        self.ring = np.full(self.window, np.inf)
+        self.state = np.array([np.inf, np.nan])
+        self.last_code = progress(self.ring, self.state, 0, float(r0), self.window,
+                                  self.div_limit, self.threshold, rule.maxiter, self.watch,
+                                  STAGNATION_REDUCTION)
+
+    @property
+    def maxiter(self) -> int:
+        """The resolved iteration budget."""
+        return self.rule.maxiter
+
+    def kernel_args(self) -> tuple:
+        """``(ring, state, window, div_limit, threshold, watch, min_reduction)`` for
+        the compiled loops, which call :func:`progress` themselves."""
+        return (self.ring, self.state, self.window, self.div_limit, self.threshold,
+                self.watch, STAGNATION_REDUCTION)
+
+    def check(self, iteration: int, rnorm: float,
+              step: float | None = None) -> tuple[bool, bool, str, str]:
+        """After ``iteration``: (done, converged, status, reason)."""
+        if self.last_code == DIVERGED:  # the initial guess itself
+            return True, False, "diverged", self.reason(DIVERGED, float(rnorm))
+        done, converged, reason = self.rule.check(iteration, step=step, rnorm=rnorm,
+                                                  bnorm=self.bnorm)
+        if done:
+            return True, converged, "converged" if converged else "maxiter", reason
+        code = progress(self.ring, self.state, iteration, float(rnorm), self.window,
+                        self.div_limit, self.threshold, self.rule.maxiter, self.watch,
+                        STAGNATION_REDUCTION)
+        if code == CONTINUE:
+            return False, False, "", ""
+        return True, False, self.status(code), self.reason(code, float(rnorm))
+
+    @staticmethod
+    def status(code: int) -> str:
+        """The status of a :func:`progress` code (or of a numba loop's stop)."""
+        return "diverged" if code == DIVERGED else "stagnated"
+
+    def reason(self, code: int, rnorm: float | None = None) -> str:
+        """The stop reason of a :func:`progress` code, with the measured numbers
+        (``rnorm``: the residual that stopped the run, default the last seen)."""
+        rnorm = float(self.state[1]) if rnorm is None else rnorm
+        rel = rnorm / self.bnorm if self.bnorm > 0 else rnorm
+        if code == DIVERGED:
+            if not math.isfinite(rnorm):
+                return "diverged: the residual is not finite"
+            return (f"diverged: ||r|| = {rnorm:.3g} exceeds {DIVERGENCE_GROWTH:g} x the "
+                    "initial residual")
+        w = self.window
+        if code == STAGNATED:
+            return (f"stagnated: the residual fell by less than "
+                    f"{STAGNATION_REDUCTION:.0%} over the last {w} iterations "
+                    f"(||r||/||f|| = {rel:.2e})")
+        best, old = self.state[0], float(np.max(self.ring))
+        rate = (best / old) ** (1.0 / w) if old > 0 else float("nan")
+        need = (math.log(self.threshold / best) / math.log(rate)
+                if 0 < rate < 1 and best > self.threshold else float("inf"))
+        return (f"stagnated: at the factor {rate:.6g} per iteration measured over the "
+                f"last {w} iterations the tolerance needs ~{need:.3g} more, beyond "
+                f"maxiter = {self.rule.maxiter} (||r||/||f|| = {rel:.2e})")
+
+
 def check_arguments(stop: str = "residual", tol: float | None = None, *,
                     atol: float | None = None, rtol: float | None = None,
-                    maxiter: int | float | None = None) -> int:
+                    maxiter: int | float | None = None) -> int | None:
     """Validate the common stopping arguments without building a rule.
 
     Parameters
@@ -109,8 +316,8 @@ def check_arguments(stop: str = "residual", tol: float | None = None, *,
 
     Returns
     -------
-    int
-        ``maxiter``, or ``DEFAULT_MAXITER`` when it is None.
+    int or None
+        ``maxiter`` (None: the method's default from its expected work).
 
     Raises
     ------
@@ -121,8 +328,8 @@ def check_arguments(stop: str = "residual", tol: float | None = None, *,
         raise ValueError(f"unknown stopping rule {stop!r}; "
                          f"allowed: {', '.join(STOP_RULES)}")
     if maxiter is None:
-        maxiter = DEFAULT_MAXITER
-    if isinstance(maxiter, bool) or not isinstance(maxiter, int) or maxiter < 0:
+        pass
+    elif isinstance(maxiter, bool) or not isinstance(maxiter, int) or maxiter < 0:
         if not (isinstance(maxiter, float) and maxiter.is_integer() and maxiter >= 0):
             raise ValueError(f"maxiter must be a non-negative integer, got {maxiter!r}")
         maxiter = int(maxiter)
@@ -149,8 +356,8 @@ def make_rule(stop: str = "residual", tol: float | None = None, *,
     rtol : float, optional
         Relative tolerance of the residual rule (``||r|| < rtol ||f||``).
     maxiter : int, optional
-        Iteration budget (default ``DEFAULT_MAXITER``); the count itself for
-        the iteration rule.
+        Iteration budget (default: from the method's expected work, see
+        :class:`Monitor`); the count itself for the iteration rule (required).
 
     Returns
     -------
@@ -180,4 +387,6 @@ def make_rule(stop: str = "residual", tol: float | None = None, *,
         if r is None and atol is None:
             raise ValueError("the residual rule needs rtol (or tol) or atol")
         return StoppingRule("residual", float(atol or 0.0), float(r or 0.0), maxiter)
+    if maxiter is None:
+        raise ValueError("the iteration rule needs maxiter (the iteration count)")
     return StoppingRule("iterations", 0.0, 0.0, maxiter)

@@ -15,7 +15,7 @@ from solvers.elliptic.direct import axis_neighbours
 from solvers.elliptic.grid import GridProblem
 from solvers.elliptic.multigrid.cycles import cycle
 from solvers.elliptic.multigrid.levels import Level, build_levels
-from solvers.elliptic.multigrid.solver import _VCyclePreconditioner
+from solvers.elliptic.multigrid.solver import VCyclePreconditioner
 from solvers.elliptic.operators import residual
 
 CASES = [  # (dim, bc, n, coefficient kind)
@@ -174,7 +174,7 @@ def test_vcycle_preconditioner_is_symmetric_and_definite(dim, bc, n, kind):
     rng = np.random.default_rng(7)
     p = random_problem(rng, dim, bc, n, kind)
     w = p.weights()
-    prec = _VCyclePreconditioner(p, 1, 1)
+    prec = VCyclePreconditioner(p, 1, 1)
 
     def rand_rhs():
         r = rng.standard_normal(p.f.shape) * (w > 0)

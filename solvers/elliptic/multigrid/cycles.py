@@ -5,12 +5,17 @@ a cycle allocates nothing proportional to the grid. Coarse levels carry
 corrections with homogeneous boundaries; level 0 carries the iterate with the
 problem's boundary values.
 
-Smoothing order: pre-smoothing is red then black. With ``symmetric=True`` the
-post-smoothing runs black then red, which makes one cycle from a zero guess
-a symmetric (SPD, for the negative operator) preconditioner; otherwise the
-post-smoothing is red then black as well (the usual solver choice: a black
-sweep last leaves the black residuals zero, and the next pre-smoothing red
-sweep is not wasted).
+The cycles use the level interface (``levels.LevelInterface``: ``smooth``,
+``residual``, ``restrict_residual``, ``correct``), so the same code runs the
+geometric and the Galerkin hierarchies.
+
+Smoothing order: pre-smoothing runs the forward order (red then black). With
+``symmetric=True`` the post-smoothing runs the adjoint (reverse) order, so
+that one cycle from a zero guess is a symmetric (definite) preconditioner
+given that restriction is a multiple of the transposed prolongation and the
+coarsest solve is exact; otherwise the post-smoothing runs the forward order
+as well (the usual solver choice: a black sweep last leaves the black
+residuals zero, and the next pre-smoothing red sweep is not wasted).
 """
 
 from __future__ import annotations
@@ -19,13 +24,8 @@ from .fmg import cubic_interpolate
 
 CYCLE_GAMMA = {"V": 1, "W": 2}
 CYCLES = ("V", "W", "F")
-RED, BLACK = 0, 1
-
-
-def _smooth(level, sweeps, reverse):
-    first = BLACK if reverse else RED
-    for _ in range(sweeps):
-        level.sweep(first)
+SYMMETRIC_CYCLES = ("V", "W")
+"""Cycles that are palindromes (an F-cycle is not: F then V on the coarse grid)."""
 
 
 def cycle(levels, coarse_solver, depth, kind, pre, post, symmetric) -> None:
@@ -48,9 +48,9 @@ def cycle(levels, coarse_solver, depth, kind, pre, post, symmetric) -> None:
         coarse_solver.solve()
         return
     fine, coarse = levels[depth], levels[depth + 1]
-    _smooth(fine, pre, False)
+    fine.smooth(pre, False)
     fine.residual()
-    fine.restrict_to(coarse, fine.r, coarse.f)
+    fine.restrict_residual(coarse)
     coarse.u[...] = 0.0
     if kind == "F":
         # F-cycle: an F-cycle then a V-cycle on the coarse grid.
@@ -59,8 +59,8 @@ def cycle(levels, coarse_solver, depth, kind, pre, post, symmetric) -> None:
     else:
         for _ in range(CYCLE_GAMMA[kind]):
             cycle(levels, coarse_solver, depth + 1, kind, pre, post, symmetric)
-    fine.prolong_from(coarse, add=True)
-    _smooth(fine, post, symmetric)
+    fine.correct(coarse)
+    fine.smooth(post, symmetric)
 
 
 def full_multigrid(levels, coarse_solver, boundary_values, kind, pre, post,
@@ -98,6 +98,34 @@ def full_multigrid(levels, coarse_solver, boundary_values, kind, pre, post,
         cubic_interpolate(levels[d + 1].u, levels[d], levels[d].bc)
         for _ in range(cycles_per_level):
             cycle(levels, coarse_solver, d, kind, pre, post, False)
+
+
+def nested_iteration(levels, coarse_solver, kind, pre, post) -> None:
+    """Full multigrid on a Galerkin hierarchy, in correction form.
+
+    The residual of ``levels[0].u`` is restricted (``P^T``) to every level,
+    the coarsest correction equation solved, and each level's correction
+    interpolated (``P``) as the initial guess one level finer and improved by
+    one cycle. The interpolation is the operator-dependent ``P`` (second
+    order), so one pass ends at a few times the discretisation error rather
+    than below it (the geometric pass interpolates by cubics).
+    """
+    last = len(levels) - 1
+    top = levels[0]
+    top.residual()
+    if last == 0:
+        coarse_solver.solve()
+        return
+    top.restrict_residual(levels[1])
+    for d in range(1, last):
+        levels[d].transfer.restrict(levels[d].f, levels[d + 1].f)
+    levels[last].u[...] = 0.0
+    coarse_solver.solve()
+    for d in range(last - 1, 0, -1):
+        levels[d].transfer.prolong(levels[d + 1].u, levels[d].u, False)
+        cycle(levels, coarse_solver, d, kind, pre, post, False)
+    top.correct(levels[1])
+    cycle(levels, coarse_solver, 0, kind, pre, post, False)
 
 
 def _inject_boundary(fine_u, coarse_u):

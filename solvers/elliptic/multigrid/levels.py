@@ -20,6 +20,8 @@ import numpy as np
 from ..grid import GridProblem
 from . import kernels2d as k2
 from . import kernels3d as k3
+from . import stencil2d as s2
+from . import stencil3d as s3
 
 MAX_COARSE_UNKNOWNS = 1024
 """Largest unknown count of the coarsest level (solved by a dense inverse)."""
@@ -30,6 +32,56 @@ costs more than the work on small coarse grids (and much more when the cores
 are shared with other processes)."""
 
 _SMALLEST = {"dirichlet": 3, "neumann": 3, "periodic": 3}
+
+JACOBI_OMEGA = {2: 0.8, 3: 6.0 / 7.0}
+"""Damping of the Jacobi smoother (the optimal smoothing factor of the 5-/7-point
+Laplacian); the same value on the Galerkin levels."""
+
+SMOOTHERS = ("gs", "jacobi")
+"""``gs``: red-black (multicolour on 9-/27-point levels) Gauss-Seidel, the
+post-smoothing reversed in symmetric cycles; ``jacobi``: damped point Jacobi
+(``JACOBI_OMEGA``), self-adjoint."""
+RED, BLACK = 0, 1
+
+
+class LevelInterface:
+    """What the cycles use of a level: smoothing, residual and the transfers.
+
+    ``transfer`` is None for geometric levels (full weighting and bilinear
+    interpolation between nested grids) and a
+    :class:`~solvers.elliptic.multigrid.hierarchy.Transfer` (``P^T``, ``P``)
+    in a Galerkin hierarchy.
+    """
+
+    transfer = None
+    smoother = "gs"
+
+    def smooth(self, sweeps: int, reverse: bool) -> None:
+        """``sweeps`` smoothing steps; ``reverse`` runs the adjoint order."""
+        if self.smoother == "jacobi":
+            omega = JACOBI_OMEGA[self.dim]
+            kern = s2.jacobi_update if self.dim == 2 else s3.jacobi_update
+            bounds = [b for r in self.ranges for b in r]
+            for _ in range(sweeps):
+                self.residual()
+                kern(self.u, self.r, self.dinv, omega, *bounds, self.par)
+            return
+        for _ in range(sweeps):
+            self.gs_sweep(reverse)
+
+    def restrict_residual(self, coarse) -> None:
+        """The coarse right-hand side from this level's residual ``r``."""
+        if self.transfer is None:
+            self.restrict_to(coarse, self.r, coarse.f)
+        else:
+            self.transfer.restrict(self.r, coarse.f)
+
+    def correct(self, coarse) -> None:
+        """Add the interpolated coarse correction ``coarse.u`` to ``u``."""
+        if self.transfer is None:
+            self.prolong_from(coarse, add=True)
+        else:
+            self.transfer.prolong(coarse.u, self.u, True)
 
 
 def _halve(n: int, bc: str) -> int | None:
@@ -92,7 +144,7 @@ def _axis_maps(n: int, bc: str):
     return 0, n, im, ip, fm, fp
 
 
-class Level:
+class Level(LevelInterface):
     """One grid of the hierarchy with its preallocated work arrays.
 
     Attributes
@@ -119,6 +171,38 @@ class Level:
         self.faces = tuple(faces[a] for a in range(dim))
         self.h2 = h * h
         self.ih2 = 1.0 / self.h2
+        self._dinv = None
+
+    @property
+    def ranges(self) -> list[tuple[int, int]]:
+        """Unknown index range per axis."""
+        return [(self.lo, self.hi)] * self.dim
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """Array shape of the level."""
+        return self.u.shape
+
+    @property
+    def dinv(self) -> np.ndarray:
+        """``1 / diag(L)`` on the grid (for the Jacobi smoother; built on first use)."""
+        if self._dinv is None:
+            diag = np.zeros(self.u.shape)
+            for a, face in enumerate(self.faces):
+                if not self.general:
+                    diag -= 2.0
+                    continue
+                fm = np.take(face, self.fm, axis=a)
+                fp = np.take(face, self.fp, axis=a)
+                diag -= fm + fp
+            with np.errstate(divide="ignore"):
+                self._dinv = np.where(diag != 0.0, self.h2 / np.where(diag == 0, 1, diag),
+                                      0.0)
+        return self._dinv
+
+    def gs_sweep(self, reverse: bool) -> None:
+        """A red-black sweep, black first when ``reverse`` (its adjoint)."""
+        self.sweep(BLACK if reverse else RED)
 
     def sweep(self, first: int) -> None:
         """A full red-black Gauss-Seidel sweep: colour ``first`` (0 red, 1 black),
@@ -162,10 +246,10 @@ class CoarseSolver:
     minimum-norm solution of a compatible right-hand side.
     """
 
-    def __init__(self, level: Level):
+    def __init__(self, level: LevelInterface):
         self.level = level
-        idx = np.arange(level.lo, level.hi)
-        grids = np.meshgrid(*([idx] * level.dim), indexing="ij")
+        grids = np.meshgrid(*[np.arange(lo, hi) for lo, hi in level.ranges],
+                            indexing="ij")
         self.index = np.ravel_multi_index([g.ravel() for g in grids], level.u.shape)
         m = self.index.size
         mat = np.empty((m, m))
@@ -186,13 +270,15 @@ class CoarseSolver:
 
 
 def build_levels(problem: GridProblem, f: np.ndarray, u0: np.ndarray,
-                 parallel: bool = False) -> tuple[list[Level], CoarseSolver]:
+                 parallel: bool = False,
+                 smoother: str = "gs") -> tuple[list[Level], CoarseSolver]:
     """Build the hierarchy for ``problem`` with source ``f`` and iterate ``u0``.
 
     Level 0 works on ``u0`` itself (the iterate, carrying the Dirichlet boundary
     values; pass a fresh array) and reads ``f`` without writing to it. With
     ``parallel`` False every level runs serially; otherwise levels of at least
-    ``PARALLEL_MIN_POINTS`` points use all numba threads.
+    ``PARALLEL_MIN_POINTS`` points use all numba threads. ``smoother`` is one
+    of ``SMOOTHERS``.
 
     Returns
     -------
@@ -215,6 +301,8 @@ def build_levels(problem: GridProblem, f: np.ndarray, u0: np.ndarray,
             k = coarsen_coefficient(fine, k, nc)
             faces = _coarse_problem(nc, 2 * fine.h, dim, bc, k).face_coefficients()
         levels.append(Level(nc, 2 * fine.h, dim, bc, faces, parallel))
+    for lev in levels:
+        lev.smoother = smoother
     return levels, CoarseSolver(levels[-1])
 
 

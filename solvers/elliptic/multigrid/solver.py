@@ -1,45 +1,61 @@
-"""Geometric multigrid (V, W, F cycles, full multigrid) and MG-preconditioned CG.
+"""Multigrid (V, W, F cycles, full multigrid) and MG-preconditioned CG.
 
 Public API
 ----------
 solve_multigrid(problem, *, atol, rtol, tol, stop, maxiter, x0, remove_mean,
-                parallel, cycle="V", pre=2, post=2, fmg=False) -> SolveResult
+                parallel, cycle="V", pre=2, post=2, fmg=False, coarsening="auto",
+                smoother="gs") -> SolveResult
     Multigrid cycles until the stopping rule is met. ``cycle`` is ``"V"``,
     ``"W"``, ``"F"`` or ``"FMG"`` (shorthand for ``fmg=True`` with V-cycles).
-    With ``fmg=True`` the first iteration is one full-multigrid pass (coarsest
-    solve, interpolation, one cycle per level) instead of a cycle from ``x0``.
+    With ``fmg=True`` the first iteration is one full-multigrid pass instead of
+    a cycle from ``x0``.
 fmg_solve(problem, cycle="V", pre=2, post=2, *, remove_mean=False,
-          parallel=None) -> SolveResult
+          parallel=None, coarsening="auto", smoother="gs") -> SolveResult
     Exactly one full-multigrid pass (``iterations == 1``).
 solve_mg_cg(problem, *, atol, rtol, tol, stop, maxiter, x0, remove_mean,
-            parallel, pre=1, post=1) -> SolveResult
+            parallel, pre=2, post=2, cycle="V", coarsening="auto",
+            smoother="gs") -> SolveResult
     Conjugate gradients (``krylov.pcg``) preconditioned by one symmetric
-    V(pre, post) cycle from a zero guess (post-smoothing in reversed colour
-    order, ``pre == post``).
+    cycle from a zero guess: the post-smoothing is the adjoint of the
+    pre-smoothing (reverse order, ``pre == post``), restriction is the
+    transpose of prolongation (full weighting is 1/2^dim of it on geometric
+    levels), the coarsest solve exact. By default the same V(2,2) cycle as
+    ``multigrid``, so the PCG iterations are at most the multigrid cycles.
+check_options(problem, cycle, pre, post, fmg, coarsening, smoother, x0=None)
+    -> (cycle, fmg, pre, post, path)
+    Everything that can be refused before any work.
+COARSENINGS, SMOOTHERS
+    The allowed values of ``coarsening`` and ``smoother``.
 
-The common options (``solvers.elliptic.methods``): the tolerances, ``stop``
-and ``maxiter`` build the stopping rule (``stopping.make_rule``),
-``remove_mean`` handles singular problems (``operators.check_compatible``) and
-``parallel`` (default None or False: serial kernels; True runs levels with at
-least ``levels.PARALLEL_MIN_POINTS`` points on all numba threads, with
-identical results). Serial is the default because on the 2 shared cores this
-suite targets, a parallel region costs a scheduler time slice whenever another
-process holds a core: measured 6.1 s instead of 0.30 s for the 1025^2 solve
-under load (see ``benchmarks/bench_multigrid.py``).
+Coarsening
+----------
+* ``"geometric"``: nested grids of ``n = c 2^k + 1`` points (``c 2^k``
+  periodic), rediscretised coarse operators (full-weighted nodal ``k``),
+  full weighting and bilinear interpolation, cubic FMG interpolation. Fast
+  for smooth coefficients; refuses other sizes and general stencils, and
+  slows down across coefficient jumps (a factor ~0.9 at a jump of 10^6).
+* ``"galerkin"``: black-box multigrid (:mod:`solvers.elliptic.multigrid.hierarchy`):
+  any size >= 3, operator-dependent interpolation, Galerkin coarse operators,
+  full coarsening.
+* ``"semi"``: the same with semicoarsening of strongly coupled axes only,
+  robust for grid-aligned anisotropy.
+* ``"auto"`` (default): ``geometric`` for ``k = 1`` (constant coefficient) on
+  a size that coarsens evenly, ``semi`` otherwise (it coarsens fully where
+  the coupling is isotropic). ``info["coarsening"]`` says which ran.
 
-Method: red-black Gauss-Seidel smoothing, full-weighting restriction,
-bilinear/trilinear prolongation, rediscretised coarse operators, a dense
-direct solve on the coarsest grid (see :mod:`solvers.elliptic.multigrid.levels`
-for the allowed grid sizes: ``n = c 2^k + 1`` for Dirichlet and Neumann,
-``n = c 2^k`` for periodic grids, with a small ``c``). Dirichlet (inhomogeneous),
-periodic and Neumann boundaries, constant or variable (isotropic or per-axis)
-``k``, in 2-d and 3-d.
+Smoothers (``levels.SMOOTHERS``): ``"gs"`` red-black Gauss-Seidel (four or
+eight colours on the 9-/27-point Galerkin levels), ``"jacobi"`` damped
+Jacobi. ``parallel`` (default None or False: serial kernels; True runs large
+levels on all numba threads with identical results): serial is the default
+because on the 2 shared cores this suite targets, a parallel region costs a
+scheduler time slice whenever another process holds a core (measured 6.1 s
+instead of 0.30 s for the 1025^2 solve under load, ``benchmarks/bench_multigrid.py``).
 
-Known limitation: coarse operators come from the full-weighted nodal ``k``,
-not from a Galerkin product, so for coefficients that jump by orders of
-magnitude across interfaces not aligned with the coarse grids the cycle
-degrades (a ``10^6`` inclusion is measured in the tests); ``mg-cg`` is the
-robust choice there.
+Honest stopping (``stopping.Monitor``): the expected work is one decade per
+``budget.MULTIGRID_FACTOR`` cycle; the default ``maxiter`` is ten times the
+cycles that would need, and a run whose residual stops falling within
+``stopping.MIN_WINDOW`` cycles, or whose measured factor cannot reach the
+tolerance in the budget, ends ``stagnated``.
 """
 
 from __future__ import annotations
@@ -48,14 +64,18 @@ import time
 
 import numpy as np
 
+from ..budget import per_decade
 from ..common import check_parallel, finish, prepare
 from ..grid import GridProblem, SolveResult
 from ..krylov import pcg
 from ..operators import source_norm
 from ..stopping import make_rule
-from .cycles import CYCLES, full_multigrid
+from .cycles import CYCLES, SYMMETRIC_CYCLES, full_multigrid, nested_iteration
 from .cycles import cycle as run_cycle
-from .levels import build_levels
+from .hierarchy import build_galerkin
+from .levels import SMOOTHERS, build_levels, coarsening_sizes
+
+COARSENINGS = ("auto", "geometric", "galerkin", "semi")
 
 
 def _check_sweeps(pre: int, post: int) -> tuple[int, int]:
@@ -68,13 +88,77 @@ def _check_sweeps(pre: int, post: int) -> tuple[int, int]:
     return int(pre), int(post)
 
 
+def resolve_coarsening(problem: GridProblem, coarsening: str) -> str:
+    """The coarsening that runs: ``geometric``, ``galerkin`` or ``semi``.
+
+    Raises
+    ------
+    ValueError
+        An unknown name, or ``geometric`` on a size that does not coarsen
+        evenly or on a general-stencil problem.
+    """
+    if coarsening not in COARSENINGS:
+        raise ValueError(f"unknown coarsening {coarsening!r}; allowed: "
+                         f"{', '.join(COARSENINGS)}")
+    if coarsening == "geometric":
+        if problem.stencil is not None:
+            raise ValueError("geometric coarsening rediscretises k; this problem has a "
+                             "general stencil: use coarsening 'galerkin' or 'semi'")
+        coarsening_sizes(problem.n, problem.dim, problem.bc)  # refuses uneven sizes
+        return "geometric"
+    if coarsening != "auto":
+        return coarsening
+    if problem.k is None and problem.stencil is None:
+        try:
+            coarsening_sizes(problem.n, problem.dim, problem.bc)
+            return "geometric"
+        except ValueError:
+            pass
+    return "semi"
+
+
+def check_options(problem: GridProblem, cycle: str = "V", pre: int = 2, post: int = 2,
+                  fmg: bool = False, coarsening: str = "auto", smoother: str = "gs",
+                  x0: np.ndarray | None = None) -> tuple[str, bool, int, int, str]:
+    """Validate the multigrid options before any work.
+
+    Returns
+    -------
+    (cycle, fmg, pre, post, coarsening)
+        ``FMG`` resolved into ``V`` with ``fmg=True``; the coarsening that runs.
+    """
+    if cycle == "FMG":
+        cycle, fmg = "V", True
+    if cycle not in CYCLES:
+        raise ValueError(f"unknown multigrid cycle {cycle!r}; allowed: V, W, F, FMG")
+    if smoother not in SMOOTHERS:
+        raise ValueError(f"unknown smoother {smoother!r}; allowed: {', '.join(SMOOTHERS)}")
+    if not isinstance(fmg, (bool, np.bool_)):
+        raise ValueError(f"fmg must be True or False, got {fmg!r}")
+    pre, post = _check_sweeps(pre, post)
+    if fmg and x0 is not None:
+        raise ValueError("fmg builds its own initial guess; pass either x0 or fmg=True")
+    return cycle, bool(fmg), pre, post, resolve_coarsening(problem, coarsening)
+
+
+def _hierarchy(problem, f, u, parallel, path, smoother):
+    if path == "geometric":
+        return build_levels(problem, f, u, parallel, smoother)
+    return build_galerkin(problem, f, u, parallel, semi=path == "semi", smoother=smoother)
+
+
+def _level_sizes(levels):
+    return [lev.n if len(set(lev.shape)) == 1 else list(lev.shape) for lev in levels]
+
+
 def solve_multigrid(problem: GridProblem, *, atol: float | None = None,
                     rtol: float | None = None, tol: float | None = None,
                     stop: str = "residual", maxiter: int | None = None,
                     x0: np.ndarray | None = None, remove_mean: bool = False,
                     parallel: bool | None = None, cycle: str = "V", pre: int = 2,
-                    post: int = 2, fmg: bool = False) -> SolveResult:
-    """Solve ``L u = f`` by geometric multigrid cycles.
+                    post: int = 2, fmg: bool = False, coarsening: str = "auto",
+                    smoother: str = "gs") -> SolveResult:
+    """Solve ``L u = f`` by multigrid cycles.
 
     Parameters
     ----------
@@ -82,7 +166,7 @@ def solve_multigrid(problem: GridProblem, *, atol: float | None = None,
     atol, rtol, tol, stop
         The stopping rule (``stopping.make_rule``).
     maxiter : int, optional
-        Cycle budget; running out gives ``converged=False``.
+        Cycle budget (default from the expected work, module notes).
     x0 : ndarray, optional
         Initial guess (full grid); not allowed with ``fmg``.
     remove_mean : bool
@@ -91,40 +175,41 @@ def solve_multigrid(problem: GridProblem, *, atol: float | None = None,
         None or False: serial kernels; True: large levels on all threads.
     cycle : {"V", "W", "F", "FMG"}
     pre, post : int
-        Red-black Gauss-Seidel sweeps before and after the coarse correction.
+        Smoothing sweeps before and after the coarse correction.
     fmg : bool
         Start with one full-multigrid pass (counts as the first iteration).
+    coarsening : {"auto", "geometric", "galerkin", "semi"}
+    smoother : {"gs", "jacobi"}
 
     Returns
     -------
     SolveResult
-        ``iterations`` counts cycles (an FMG pass counts as one);
-        ``info`` records the cycle, sweeps, level sizes and ``fmg``.
+        ``iterations`` counts cycles (an FMG pass counts as one); ``info``
+        records the cycle, sweeps, level sizes, ``fmg``, ``coarsening`` and
+        ``smoother``.
 
     Raises
     ------
     ValueError
-        Unknown cycle or option, bad sweep counts, a grid size that does not
-        coarsen, an incompatible singular source, or bad stopping arguments.
+        Unknown cycle, coarsening, smoother or option, bad sweep counts, a size
+        the geometric coarsening cannot take, an incompatible singular source,
+        or bad stopping arguments.
     """
     parallel = bool(check_parallel(parallel))  # None: serial, see module docstring
-    if cycle == "FMG":
-        cycle, fmg = "V", True
-    if cycle not in CYCLES:
-        raise ValueError(f"unknown multigrid cycle {cycle!r}; allowed: V, W, F, FMG")
-    pre, post = _check_sweeps(pre, post)
-    if fmg and x0 is not None:
-        raise ValueError("fmg builds its own initial guess; pass either x0 or fmg=True")
+    cycle, fmg, pre, post, path = check_options(problem, cycle, pre, post, fmg, coarsening,
+                                                smoother, x0)
     rule = make_rule(stop, tol, atol=atol, rtol=rtol, maxiter=maxiter)
     t0 = time.perf_counter()
     u, f, info = prepare(problem, x0, remove_mean)
-    levels, coarse = build_levels(problem, f, u, parallel)
+    levels, coarse = _hierarchy(problem, f, u, parallel, path, smoother)
     top = levels[0]
-    bnorm = source_norm(problem) if rule.kind == "residual" else None
+    bnorm = source_norm(problem)
     prev = np.empty_like(top.u) if rule.kind == "step" else None
     rnorm = top.residual()
+    mon = rule.monitor(per_decade("multigrid", problem), bnorm, rnorm)
+    rule = mon.rule
     history = [rnorm]
-    it, done, converged, reason = 0, False, False, ""
+    it, done, converged, reason, status = 0, False, False, "", None
     if rule.kind == "residual":
         done, converged, reason = rule.check(0, rnorm=rnorm, bnorm=bnorm)
     elif rule.kind == "iterations" or rule.maxiter == 0:
@@ -133,7 +218,10 @@ def solve_multigrid(problem: GridProblem, *, atol: float | None = None,
         if prev is not None:
             np.copyto(prev, top.u)
         if fmg and it == 0:
-            full_multigrid(levels, coarse, problem.bc == "dirichlet", cycle, pre, post)
+            if path == "geometric":
+                full_multigrid(levels, coarse, problem.bc == "dirichlet", cycle, pre, post)
+            else:
+                nested_iteration(levels, coarse, cycle, pre, post)
         else:
             run_cycle(levels, coarse, 0, cycle, pre, post, False)
         it += 1
@@ -144,15 +232,16 @@ def solve_multigrid(problem: GridProblem, *, atol: float | None = None,
             np.subtract(top.u, prev, out=prev)
             np.abs(prev, out=prev)
             step = float(prev.max())
-        done, converged, reason = rule.check(it, step=step, rnorm=rnorm, bnorm=bnorm)
-    info.update(cycle=cycle, pre=pre, post=post, fmg=bool(fmg),
-                levels=[lev.n for lev in levels])
+        done, converged, status, reason = mon.check(it, rnorm, step=step)
+    info.update(cycle=cycle, pre=pre, post=post, fmg=bool(fmg), coarsening=path,
+                smoother=smoother, levels=_level_sizes(levels))
     return finish(problem, top.u, f, "multigrid", it, history[:-1], converged, reason,
-                  t0, info)
+                  t0, info, status=status, monitor=mon)
 
 
 def fmg_solve(problem: GridProblem, cycle: str = "V", pre: int = 2, post: int = 2, *,
-              remove_mean: bool = False, parallel: bool | None = None) -> SolveResult:
+              remove_mean: bool = False, parallel: bool | None = None,
+              coarsening: str = "auto", smoother: str = "gs") -> SolveResult:
     """One full-multigrid pass: the solution to about the discretisation error.
 
     Parameters
@@ -161,7 +250,7 @@ def fmg_solve(problem: GridProblem, cycle: str = "V", pre: int = 2, post: int = 
     cycle : {"V", "W", "F"}
         Cycle run on each level after interpolation.
     pre, post : int
-    remove_mean, parallel
+    remove_mean, parallel, coarsening, smoother
         As in :func:`solve_multigrid`.
 
     Returns
@@ -172,25 +261,37 @@ def fmg_solve(problem: GridProblem, cycle: str = "V", pre: int = 2, post: int = 
     """
     return solve_multigrid(problem, stop="iterations", maxiter=1, cycle=cycle, pre=pre,
                            post=post, fmg=True, remove_mean=remove_mean,
-                           parallel=parallel)
+                           parallel=parallel, coarsening=coarsening, smoother=smoother)
 
 
-class _VCyclePreconditioner:
-    """``z = B r``: one symmetric V(pre, post) cycle for ``L z = r`` from z = 0."""
+class VCyclePreconditioner:
+    """``z = B r``: one symmetric cycle for ``L z = r`` from ``z = 0``.
 
-    def __init__(self, problem: GridProblem, pre: int, post: int,
-                 parallel: bool = False):
+    Parameters
+    ----------
+    problem : GridProblem
+    pre, post : int
+        Equal sweep counts.
+    parallel : bool
+    path : str
+        ``geometric``, ``galerkin`` or ``semi`` (``resolve_coarsening``).
+    smoother : str
+    cycle : {"V", "W"}
+    """
+
+    def __init__(self, problem: GridProblem, pre: int, post: int, parallel: bool = False,
+                 path: str = "geometric", smoother: str = "gs", cycle: str = "V"):
         shape = problem.f.shape
-        self.levels, self.coarse = build_levels(problem, np.zeros(shape),
-                                                np.zeros(shape), parallel)
-        self.pre, self.post = pre, post
+        self.levels, self.coarse = _hierarchy(problem, np.zeros(shape), np.zeros(shape),
+                                              parallel, path, smoother)
+        self.pre, self.post, self.cycle = pre, post, cycle
         self.applications = 0
 
     def __call__(self, r: np.ndarray) -> np.ndarray:
         top = self.levels[0]
         top.f[...] = r
         top.u[...] = 0.0  # homogeneous boundary values: z is a correction
-        run_cycle(self.levels, self.coarse, 0, "V", self.pre, self.post, True)
+        run_cycle(self.levels, self.coarse, 0, self.cycle, self.pre, self.post, True)
         self.applications += 1
         return top.u
 
@@ -199,16 +300,20 @@ def solve_mg_cg(problem: GridProblem, *, atol: float | None = None,
                 rtol: float | None = None, tol: float | None = None,
                 stop: str = "residual", maxiter: int | None = None,
                 x0: np.ndarray | None = None, remove_mean: bool = False,
-                parallel: bool | None = None, pre: int = 1,
-                post: int = 1) -> SolveResult:
-    """Conjugate gradients preconditioned by one symmetric multigrid V-cycle.
+                parallel: bool | None = None, pre: int = 2, post: int = 2,
+                cycle: str = "V", coarsening: str = "auto",
+                smoother: str = "gs") -> SolveResult:
+    """Conjugate gradients preconditioned by one symmetric multigrid cycle.
 
     Parameters
     ----------
     problem, atol, rtol, tol, stop, maxiter, x0, remove_mean, parallel
         As in :func:`solve_multigrid`; ``iterations`` counts CG iterations.
     pre, post : int
-        Sweeps of the preconditioning V-cycle (equal).
+        Sweeps of the preconditioning cycle (equal).
+    cycle : {"V", "W"}
+    coarsening, smoother
+        As in :func:`solve_multigrid`.
 
     Returns
     -------
@@ -218,19 +323,24 @@ def solve_mg_cg(problem: GridProblem, *, atol: float | None = None,
     Raises
     ------
     ValueError
-        As :func:`solve_multigrid`, and when ``pre != post`` (the
-        preconditioner would not be symmetric).
+        As :func:`solve_multigrid`, when ``pre != post`` or the cycle is not
+        a palindrome (F, FMG): the preconditioner would not be symmetric.
     """
-    pre, post = _check_sweeps(pre, post)
+    if cycle not in SYMMETRIC_CYCLES:
+        raise ValueError(f"mg-cg needs a symmetric cycle ({', '.join(SYMMETRIC_CYCLES)}); "
+                         f"got {cycle!r}")
+    cycle, _, pre, post, path = check_options(problem, cycle, pre, post, False, coarsening,
+                                              smoother)
     parallel = bool(check_parallel(parallel))
     if pre != post:
         raise ValueError(f"mg-cg needs pre == post for a symmetric preconditioner, "
                          f"got pre={pre}, post={post}")
     t0 = time.perf_counter()
-    precondition = _VCyclePreconditioner(problem, pre, post, parallel)
+    precondition = VCyclePreconditioner(problem, pre, post, parallel, path, smoother, cycle)
     res = pcg(problem, precondition, atol=atol, rtol=rtol, tol=tol, stop=stop,
-              maxiter=maxiter, x0=x0, remove_mean=remove_mean, name="mg-cg")
+              maxiter=maxiter, x0=x0, remove_mean=remove_mean, name="mg-cg",
+              per_decade=per_decade("mg-cg", problem))
     res.wall_seconds = time.perf_counter() - t0  # include the hierarchy set-up
-    res.info.update(preconditioner=f"symmetric V({pre},{post})",
-                    levels=[lev.n for lev in precondition.levels])
+    res.info.update(preconditioner=f"symmetric {cycle}({pre},{post})", coarsening=path,
+                    smoother=smoother, levels=_level_sizes(precondition.levels))
     return res

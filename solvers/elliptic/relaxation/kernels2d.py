@@ -17,6 +17,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..stencil import active_range, nbr, st2
+from ..stopping import progress
 from .fused2d import WAVE_ROWS, _k1_point, gs_wave_k1, rb_fused_k1
 
 
@@ -174,11 +175,14 @@ resnorm_sq_ser = njit(cache=True)(_resnorm_sq_py)
 
 @njit(cache=True)
 def relax_loop(method, u, work, f, kf, has_k, bc, h, omega, rule, atol, thr,
-               maxiter, hist, par) -> tuple[int, int, bool]:
+               maxiter, hist, par, ring, state, window, div_limit, mthr, watch,
+               minred) -> tuple[int, int, bool]:
     """Run sweeps until the rule is met or ``maxiter``; see module docstring.
 
     ``hist[k]`` receives ``||r(u_k)||`` for ``k < iterations``. Returns
-    ``(iterations, status, in_work)``: status 1 rule met, 0 maxiter reached;
+    ``(iterations, status, in_work)``: status 1 rule met, 0 maxiter reached,
+    ``10 + code`` when ``stopping.progress`` (arguments ``ring`` ..
+    ``minred``, see ``stopping.Monitor.kernel_args``) stopped the run;
     ``in_work`` tells that the final Jacobi iterate lies in ``work``.
     Serial k = 1 Dirichlet GS/SOR/red-black sweeps compute the residual of the
     new iterate in the same pass (``fused2d``); elsewhere it takes an
@@ -244,4 +248,11 @@ def relax_loop(method, u, work, f, kf, has_k, bc, h, omega, rule, atol, thr,
         if rule == 0 and rowmax.max() < atol:
             status = 1
             break
+        if it < maxiter and not (rule == 1 and (rk < thr or rk == 0.0)):
+            latest = rk if (method != 0 or rule == 1) else hist[it - 1]
+            code = progress(ring, state, it, latest, window, div_limit, mthr, maxiter,
+                            watch, minred)
+            if code != 0:
+                status = 10 + code
+                break
     return it, status, method == 0 and it % 2 == 1

@@ -14,6 +14,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..stencil import active_range, nbr, st3
+from ..stopping import progress
 
 
 @njit(cache=True)
@@ -119,7 +120,8 @@ resnorm_sq_ser = njit(cache=True)(_resnorm_sq_py)
 
 @njit(cache=True)
 def relax_loop(method, u, work, f, kf, has_k, bc, h, omega, rule, atol, thr,
-               maxiter, hist, par) -> tuple[int, int, bool]:
+               maxiter, hist, par, ring, state, window, div_limit, mthr, watch,
+               minred) -> tuple[int, int, bool]:
     """3-d twin of ``kernels2d.relax_loop`` (same arguments and returns)."""
     n = u.shape[0]
     h2 = h * h
@@ -128,6 +130,7 @@ def relax_loop(method, u, work, f, kf, has_k, bc, h, omega, rule, atol, thr,
     cur, nxt = u, work
     it = 0
     status = 0
+    rk = 0.0
     explicit_res = method != 0 or rule == 1
     while True:
         if explicit_res:
@@ -143,6 +146,13 @@ def relax_loop(method, u, work, f, kf, has_k, bc, h, omega, rule, atol, thr,
         if it >= maxiter:
             status = 1 if rule == 2 else 0
             break
+        if it > 0:
+            latest = rk if explicit_res else hist[it - 1]
+            code = progress(ring, state, it, latest, window, div_limit, mthr, maxiter,
+                            watch, minred)
+            if code != 0:
+                status = 10 + code
+                break
         rowmax[:] = 0.0
         if method == 0:
             if par:

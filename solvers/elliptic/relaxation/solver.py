@@ -21,7 +21,13 @@ singular problems, ``parallel`` (None: automatic by size, at least
 iteration loop runs in numba (``kernels2d``, ``kernels3d``, ``fused2d``);
 serial and parallel runs give identical iterates. Jacobi on periodic/Neumann
 grids has the eigenvalue -1 (checkerboard mode) and does not converge there;
-it reports "maxiter reached".
+the stagnation test ends it (status ``stagnated``).
+
+Honest stopping (``stopping.Monitor``): the default ``maxiter`` and the
+stagnation window follow the model-problem work of each method
+(``budget.per_decade``: ``rho_J = cos(pi h)`` for Jacobi, ``rho_J^2`` for
+Gauss-Seidel and red-black, Young's radius for SOR with the ``omega`` used);
+stagnation and divergence are tested inside the compiled loop.
 """
 
 from __future__ import annotations
@@ -31,9 +37,10 @@ import time
 
 import numpy as np
 
+from ..budget import per_decade
 from ..common import check_parallel, finish, prepare
 from ..grid import GridProblem, SolveResult
-from ..operators import PARALLEL_MIN_POINTS, source_norm
+from ..operators import PARALLEL_MIN_POINTS, residual_norm, source_norm
 from ..stencil import kernel_faces
 from ..stopping import REASON_MAXITER, make_rule
 from . import kernels2d, kernels3d
@@ -115,28 +122,53 @@ def sor(problem: GridProblem, *, atol: float | None = None, rtol: float | None =
     return _relax("sor", problem, rule, x0, omega, remove_mean, parallel)
 
 
-def _relax(name, problem, rule, x0, omega, remove_mean, parallel):
-    if not (isinstance(omega, (int, float)) and 0.0 < omega < 2.0):
+def check_relaxation(name: str, problem: GridProblem, omega: float) -> None:
+    """Refuse what a relaxation method cannot do, before any work.
+
+    Raises
+    ------
+    ValueError
+        ``omega`` outside (0, 2), red-black on an odd periodic grid, or a
+        general-stencil problem (the sweeps take 5-/7-point operators).
+    """
+    if isinstance(omega, bool) or not (isinstance(omega, (int, float, np.floating))
+                                       and 0.0 < omega < 2.0):
         raise ValueError(f"omega must lie in (0, 2), got {omega!r}")
     if name == "red-black" and problem.bc == "periodic" and problem.n % 2:
         raise ValueError("red-black ordering on a periodic grid needs an even n "
                          f"(got n = {problem.n}: neighbours across the seam share a "
                          "colour)")
+    if problem.stencil is not None:
+        raise ValueError(f"{name} sweeps take 5-/7-point operators (k); this problem has "
+                         "a general stencil: use cg, multigrid, mg-cg or direct")
+
+
+def _relax(name, problem, rule, x0, omega, remove_mean, parallel):
+    check_relaxation(name, problem, omega)
     parallel = check_parallel(parallel)
     t0 = time.perf_counter()
     u, f, info = prepare(problem, x0, remove_mean)
     kf, has_k = kernel_faces(problem)
-    thr = rule.threshold(source_norm(problem)) if rule.kind == "residual" else 0.0
+    bnorm = source_norm(problem)
+    mon = rule.monitor(per_decade(name, problem, omega), bnorm,
+                       residual_norm(problem, u, f))
+    rule = mon.rule
+    thr = rule.threshold(bnorm) if rule.kind == "residual" else 0.0
     par = (problem.f.size >= PARALLEL_MIN_POINTS) if parallel is None else parallel
     work = u.copy() if name == "jacobi" else u[:1].copy()
     hist = np.zeros(rule.maxiter + 1)
     loop = kernels2d.relax_loop if problem.dim == 2 else kernels3d.relax_loop
-    it, status, in_work = loop(METHOD_FLAGS[name], u, work, f, kf, has_k,
-                               problem.bc_code, problem.h, float(omega), rule.code,
-                               rule.atol, thr, rule.maxiter, hist, par)
+    it, code, in_work = loop(METHOD_FLAGS[name], u, work, f, kf, has_k,
+                             problem.bc_code, problem.h, float(omega), rule.code,
+                             rule.atol, thr, rule.maxiter, hist, par, *mon.kernel_args())
     if in_work:
         u = work
-    converged = status == 1
-    reason = rule.reason_met() if converged else REASON_MAXITER
+    converged = code == 1
+    status, reason = ("converged", rule.reason_met()) if converged else \
+        ("maxiter", REASON_MAXITER)
+    if code >= 10:
+        status = mon.status(code - 10)
+        reason = mon.reason(code - 10)
     info.update(omega=float(omega), parallel=par)
-    return finish(problem, u, f, name, it, hist[:it], converged, reason, t0, info)
+    return finish(problem, u, f, name, it, hist[:it], converged, reason, t0, info,
+                  status=status, monitor=mon)

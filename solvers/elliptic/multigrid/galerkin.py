@@ -1,0 +1,242 @@
+"""Black-box multigrid set-up: splitting, operator-dependent interpolation, Galerkin products.
+
+The set-up of the Galerkin hierarchy of "black box multigrid" (Alcouffe,
+Brandt, Dendy & Painter 1981; Dendy 1982) for any grid size, 2-d and 3-d,
+and any symmetric stencil on the 3^dim neighbourhood of a node.
+
+Arrays
+------
+The set-up kernels see every grid as three axes: a 2-d grid ``(nx, ny)`` is
+``(nx, ny, 1)``. A stencil is ``S[s, i, j, l]`` with offset ``off[s]`` (a row
+``(di, dj, dl)``): ``(A u)_p = sum_s S[s, p] u[p + off[s]]``. Operators are
+in the solver's sign (``L``-form, negative centre) and symmetric. Couplings
+of unknowns to Dirichlet boundary nodes may be present (level 0: they carry
+the boundary data); they multiply zero corrections on every coarse level.
+
+Splitting (:func:`split_axis`)
+------------------------------
+Along a coarsened axis, fine node ``i`` is a C node when ``i`` is even or is
+the last node of a non-periodic axis; the others are F nodes, each with C
+nodes at ``i - 1`` and ``i + 1`` (its "-" and "+" parents). A non-periodic
+axis of ``n`` nodes has ``ceil((n - 1)/2) + 1`` coarse nodes, a periodic one
+``ceil(n/2)``: the coarse grid is uniform but for one short interval when
+``n`` is even (non-periodic) or odd (periodic), and the Galerkin product
+makes the coarse operator consistent there. An axis that is not coarsened
+keeps all its nodes (semicoarsening).
+
+Interpolation (``stencil2d.interp_weights``, ``stencil3d.interp_weights``)
+---------------------------------------------------------------------------
+A C node takes its coarse value. An F node ``p`` with F axes ``F_p`` takes
+``u_p = -sum_{r != 0} c_r u_{p + r} / c_0``, where ``c_r`` is the stencil of
+``p`` summed over the offsets along its C axes ("collapsed"), and ``r`` runs
+over the offsets along its F axes; each neighbour ``p + r`` has fewer F axes
+than ``p`` and is done first (edges from C nodes, faces from edges, cell
+centres from faces). For constant coefficients this is (bi/tri)linear
+interpolation; across a coefficient jump it follows the flux. ``Pw[c, p]``
+is the weight of fine node ``p`` on its coarse corner ``c`` (bit ``b_a`` of
+``c`` chooses the "+" parent along axis ``a``; ``c = bx*2 + by`` in 2-d,
+``bx*4 + by*2 + bz`` in 3-d).
+
+Galerkin product (``stencil2d.galerkin``, ``stencil3d.galerkin``)
+------------------------------------------------------------------
+The coarse operator is ``P^T A P`` on the coarse unknowns: a symmetric
+3^dim-point stencil (9 in 2-d, 27 in 3-d), whatever the fine stencil. The
+kernels walk small per-axis tables (:func:`product_tables`) instead of
+testing C/F kinds and wrap-around in their inner loops.
+"""
+
+# ruff: noqa: E741 - index names follow the notation: fine (i, j, l), coarse (I, J, L)
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+SEMI_THETA = 0.5
+"""Semicoarsening: an axis is coarsened when its mean coupling is at least
+this fraction of the strongest axis's (so fully coarsened levels are left with
+at most 2:1 anisotropy)."""
+
+
+def full_offsets(dim: int) -> np.ndarray:
+    """(3^dim, 3) offsets of the full stencil, ``s = (di+1)*3 + (dj+1)`` in 2-d and
+    ``(di+1)*9 + (dj+1)*3 + (dl+1)`` in 3-d."""
+    r = (-1, 0, 1)
+    if dim == 2:
+        return np.array([(a, b, 0) for a in r for b in r], dtype=np.int64)
+    return np.array([(a, b, c) for a in r for b in r for c in r], dtype=np.int64)
+
+
+def star_offsets(dim: int) -> np.ndarray:
+    """(2 dim + 1, 3) offsets of the compact stencil: centre, then -/+ per axis."""
+    out = [(0, 0, 0)]
+    for a in range(dim):
+        for d in (-1, 1):
+            o = [0, 0, 0]
+            o[a] = d
+            out.append(tuple(o))
+    return np.array(out, dtype=np.int64)
+
+
+def axis_maps(n: int, bc: str) -> tuple[int, int, np.ndarray, np.ndarray]:
+    """(lo, hi, im, ip): unknown range and neighbour maps of an axis.
+
+    Periodic axes wrap; elsewhere the maps are clamped (a Neumann node on the
+    wall has a zero coupling across it, a Dirichlet boundary node is not an
+    unknown), so every index stays in range.
+    """
+    i = np.arange(n, dtype=np.int64)
+    if bc == "periodic":
+        return 0, n, (i - 1) % n, (i + 1) % n
+    lo, hi = (1, n - 1) if bc == "dirichlet" else (0, n)
+    return lo, hi, np.maximum(i - 1, 0), np.minimum(i + 1, n - 1)
+
+
+def can_coarsen(n: int, bc: str) -> bool:
+    """Whether an axis of ``n`` nodes has a coarser grid (at least 3 coarse nodes)."""
+    return n >= (5 if bc == "periodic" else 4)
+
+
+@dataclass
+class AxisSplit:
+    """The C/F splitting of one axis (see module notes).
+
+    Attributes
+    ----------
+    nc : int
+        Coarse nodes.
+    kind : ndarray of int64, (n,)
+        0 for C nodes, 1 for F nodes.
+    pm, pp : ndarray of int64, (n,)
+        Coarse index of the "-" and "+" parent (both the node's own for C nodes).
+    sup, supb : ndarray of int64, (nc, 3)
+        Fine nodes interpolated from each coarse node, and their bit (1 when the
+        coarse node is their "+" parent); ``supn`` of them are used.
+    supn : ndarray of int64, (nc,)
+    """
+
+    nc: int
+    kind: np.ndarray
+    pm: np.ndarray
+    pp: np.ndarray
+    sup: np.ndarray
+    supb: np.ndarray
+    supn: np.ndarray
+
+
+def split_axis(n: int, bc: str, coarsen: bool) -> AxisSplit:
+    """Split an axis of ``n`` nodes (``coarsen`` False: every node is a C node)."""
+    i = np.arange(n, dtype=np.int64)
+    if not coarsen:
+        sup = np.zeros((n, 3), dtype=np.int64)
+        sup[:, 0] = i
+        return AxisSplit(n, np.zeros(n, np.int64), i.copy(), i.copy(), sup,
+                         np.zeros((n, 3), np.int64), np.ones(n, np.int64))
+    is_c = i % 2 == 0
+    if bc != "periodic":
+        is_c[-1] = True
+    fine_of = np.flatnonzero(is_c)
+    nc = fine_of.size
+    cidx = np.full(n, -1, dtype=np.int64)
+    cidx[fine_of] = np.arange(nc)
+    _, _, im, ip = axis_maps(n, bc)
+    pm = np.where(is_c, cidx, cidx[im])
+    pp = np.where(is_c, cidx, cidx[ip])
+    if np.any(pm < 0) or np.any(pp < 0):  # an F node next to an F node
+        raise AssertionError("C/F splitting left an F node without C neighbours")
+    sup = np.zeros((nc, 3), dtype=np.int64)
+    supb = np.zeros((nc, 3), dtype=np.int64)
+    supn = np.ones(nc, dtype=np.int64)
+    sup[:, 0] = fine_of
+    for f in np.flatnonzero(~is_c):
+        for parent, bit in ((pm[f], 0), (pp[f], 1)):
+            k = supn[parent]
+            sup[parent, k], supb[parent, k] = f, bit
+            supn[parent] += 1
+    return AxisSplit(nc, (~is_c).astype(np.int64), pm, pp, sup, supb, supn)
+
+
+def pack(rows, width, dtype=np.int64) -> np.ndarray:
+    """Stack 1-d arrays (or rows of 2-d arrays) of different lengths, zero padded."""
+    rows = [np.asarray(r) for r in rows]
+    out = np.zeros((len(rows), width) + rows[0].shape[1:], dtype=dtype)
+    for a, r in enumerate(rows):
+        out[a, :r.shape[0]] = r
+    return out
+
+
+def product_tables(sp: AxisSplit, n: int, bc: str) -> tuple[np.ndarray, ...]:
+    """Per-axis tables of the Galerkin product (``P^T A P`` kernels).
+
+    For coarse node ``I``, support slot ``a`` (fine node ``p = sup[I, a]``)
+    and stencil step ``o`` in (-1, 0, 1): ``tq[I, a, o+1]`` is the fine node
+    ``q = p + o`` and its ``tn[I, a, o+1]`` (1 or 2) coarse parents lie at
+    coarse offset ``td[I, a, o+1, k] - 1`` from ``I`` with parent bit
+    ``te[I, a, o+1, k]``.
+    """
+    nc = sp.nc
+    _, _, im, ip = axis_maps(n, bc)
+    tq = np.zeros((nc, 3, 3), np.int64)
+    tn = np.zeros((nc, 3, 3), np.int64)
+    td = np.ones((nc, 3, 3, 2), np.int64)
+    te = np.zeros((nc, 3, 3, 2), np.int64)
+    for I in range(nc):
+        for a in range(sp.supn[I]):
+            p = sp.sup[I, a]
+            for o in (-1, 0, 1):
+                q = im[p] if o < 0 else (ip[p] if o > 0 else p)
+                tq[I, a, o + 1] = q
+                parents = [(sp.pm[q], 0)] + ([(sp.pp[q], 1)] if sp.kind[q] else [])
+                tn[I, a, o + 1] = len(parents)
+                for k, (J, e) in enumerate(parents):
+                    d = J - I
+                    if bc == "periodic":
+                        d = d - nc if d > 1 else (d + nc if d < -1 else d)
+                    if abs(d) > 1:
+                        raise AssertionError("Galerkin product: parent beyond the "
+                                             "coarse neighbourhood")
+                    td[I, a, o + 1, k], te[I, a, o + 1, k] = d + 1, e
+    return tq, tn, td, te
+
+
+def zero_outside(Pw: np.ndarray, splits, coarse_ranges) -> None:
+    """Zero the weights on coarse parents that are not unknowns (Dirichlet
+    boundary nodes, whose correction is zero), so that no kernel tests it."""
+    dim = len(splits)
+    for a, (sp, (lo, hi)) in enumerate(zip(splits, coarse_ranges)):
+        for bit, parent in ((0, sp.pm), (1, sp.pp)):
+            outside = (parent < lo) | (parent >= hi)
+            if not outside.any():
+                continue
+            shape = [1] * dim
+            shape[a] = outside.size
+            mask = outside.reshape(shape)
+            for c in range(2 ** dim):
+                if (c >> (dim - 1 - a)) & 1 == bit:
+                    Pw[c] = np.where(mask, 0.0, Pw[c])
+
+
+def axis_strengths(S: np.ndarray, off: np.ndarray, dim: int, inner: tuple) -> np.ndarray:
+    """Mean absolute coupling of the unknowns along each axis (``inner``: their slice)."""
+    out = np.zeros(dim)
+    for s in range(S.shape[0]):
+        if not off[s].any():
+            continue
+        m = float(np.mean(np.abs(S[s][inner])))
+        for a in range(dim):
+            if off[s, a]:
+                out[a] += m
+    return out
+
+
+def choose_axes(shape, bc: str, strengths: np.ndarray, semi: bool) -> list[bool]:
+    """Which axes to coarsen: the coarsenable ones that are strongly coupled
+    (``semi``; at least ``SEMI_THETA`` of the strongest), else all coarsenable ones."""
+    able = [can_coarsen(n, bc) for n in shape]
+    if semi and strengths.max() > 0:
+        strong = [ok and c >= SEMI_THETA * strengths.max()
+                  for ok, c in zip(able, strengths)]
+        if any(strong):
+            return strong
+    return able

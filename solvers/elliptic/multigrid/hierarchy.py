@@ -1,0 +1,261 @@
+"""The Galerkin ("black box") multigrid hierarchy: levels, transfers, set-up.
+
+:func:`build_galerkin` builds, for any grid size >= 3 in 2-d or 3-d, a
+hierarchy whose coarse operators are Galerkin products ``P^T A P`` with the
+operator-dependent interpolation of :mod:`solvers.elliptic.multigrid.galerkin`
+(Dendy 1982). Level 0 is the problem's grid:
+
+* a 5-/7-point problem (``k`` or ``k = 1``) keeps the geometric
+  :class:`~solvers.elliptic.multigrid.levels.Level` and its kernels (the
+  ``k = 1`` Dirichlet fast path included); its compact stencil, in the
+  symmetric finite-volume form (:func:`star_stencil`; Neumann rows scaled by
+  the cell weights), is built only for the set-up;
+* a general-stencil problem (``GridProblem.stencil``), and a periodic grid
+  of odd size (where red-black colours meet across the seam), is a
+  :class:`StencilLevel`.
+
+Coarser levels are :class:`StencilLevel` objects (9-point in 2-d, 27-point in
+3-d; rectangular when semicoarsened). With ``semi`` an axis is coarsened only
+while its coupling is strong (:func:`galerkin.choose_axes`): point smoothing
+and semicoarsening together are robust for grid-aligned anisotropy.
+Coarsening stops at ``COARSEST_UNKNOWNS`` unknowns or when no axis can be
+coarsened; the last level is solved by a dense (pseudo-)inverse.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..grid import GridProblem
+from . import galerkin as g
+from . import stencil2d as s2
+from . import stencil3d as s3
+from .levels import PARALLEL_MIN_POINTS, CoarseSolver, Level, LevelInterface
+
+COARSEST_UNKNOWNS = 64
+"""Coarsening stops once a level has at most this many unknowns."""
+
+
+class StencilLevel(LevelInterface):
+    """A level whose operator is a full 3^dim-point stencil ``S`` (module notes).
+
+    Attributes
+    ----------
+    u, f, r : ndarray
+        Correction (or iterate on level 0), right-hand side, residual.
+    S : ndarray, (3^dim,) + shape
+    """
+
+    def __init__(self, shape, bc, S, parallel=False, u=None, f=None, smoother="gs"):
+        self.shape = tuple(int(n) for n in shape)
+        self.dim, self.bc, self.S, self.smoother = len(self.shape), bc, S, smoother
+        self.n = self.shape[0]
+        maps = [g.axis_maps(n, bc) for n in self.shape]
+        self._ranges = [(lo, hi) for lo, hi, _, _ in maps]
+        self.maps = [a for _, _, im, ip in maps for a in (im, ip)]
+        self.u = np.zeros(self.shape) if u is None else u
+        self.f = np.zeros(self.shape) if f is None else f
+        self.r = np.zeros(self.shape)
+        odd_seam = bc == "periodic" and any(n % 2 for n in self.shape)
+        self.par = int(bool(parallel) and not odd_seam
+                       and math.prod(self.shape) >= PARALLEL_MIN_POINTS)
+        self._dinv = None
+        self.transfer = None
+
+    @property
+    def ranges(self) -> list[tuple[int, int]]:
+        """Unknown index range per axis."""
+        return self._ranges
+
+    @property
+    def dinv(self) -> np.ndarray:
+        """``1 / diag(A)`` (the Jacobi smoother's; built on first use)."""
+        if self._dinv is None:
+            centre = self.S[(3 ** self.dim) // 2]
+            self._dinv = np.where(centre != 0.0, 1.0 / np.where(centre == 0, 1, centre), 0.0)
+        return self._dinv
+
+    def _bounds(self):
+        return [b for r in self._ranges for b in r]
+
+    def gs_sweep(self, reverse: bool) -> None:
+        """One multicolour Gauss-Seidel sweep (``reverse``: the exact adjoint order)."""
+        kern = s2.gs9 if self.dim == 2 else s3.gs27
+        kern(self.u, self.f, self.S, *self.maps, *self._bounds(), bool(reverse), self.par)
+
+    def residual(self) -> float:
+        """Fill ``r = f - A u``; return ``||r||_2`` over the unknowns."""
+        return self.residual_of(self.u, self.f, self.r)
+
+    def residual_of(self, u, f, r) -> float:
+        """``r = f - A u`` on the unknowns for any arrays of this grid; ``||r||_2``."""
+        kern = s2.residual9 if self.dim == 2 else s3.residual27
+        return float(np.sqrt(kern(u, f, r, self.S, *self.maps, *self._bounds(), self.par)))
+
+
+class Transfer:
+    """``P`` and ``P^T`` between a level and the next coarser one.
+
+    Parameters
+    ----------
+    splits : list of AxisSplit
+        One per axis of the fine level.
+    Pw : ndarray, (2^dim,) + fine shape
+        Interpolation weights.
+    fine, coarse : levels
+        For their unknown ranges and ``par`` flags.
+    weights : list of ndarray or None
+        Per-axis factors applied to the fine residual before ``P^T`` (the
+        Neumann cell weights of level 0), ones when None.
+    """
+
+    def __init__(self, splits, Pw, fine, coarse, weights=None):
+        self.dim = len(splits)
+        self.Pw = Pw
+        self.fine_bounds = [b for r in fine.ranges for b in r]
+        self.coarse_bounds = [b for r in coarse.ranges for b in r]
+        self.parents = [a for s in splits for a in (s.pm, s.pp)]
+        self.support = [a for s in splits for a in (s.sup, s.supb, s.supn)]
+        if weights is None:
+            weights = [np.ones(n) for n in fine.shape]
+        self.weights = weights
+        self.par_fine, self.par_coarse = fine.par, coarse.par
+
+    def restrict(self, r: np.ndarray, fc: np.ndarray) -> None:
+        """``fc = P^T (w r)`` on the coarse unknowns."""
+        kern = s2.restrict if self.dim == 2 else s3.restrict
+        kern(r, fc, self.Pw, *self.weights, *self.support, *self.coarse_bounds,
+             self.par_coarse)
+
+    def prolong(self, ec: np.ndarray, u: np.ndarray, add: bool) -> None:
+        """``u += P ec`` (``add``) or ``u = P ec`` on the fine unknowns."""
+        kern = s2.prolong if self.dim == 2 else s3.prolong
+        kern(ec, u, self.Pw, *self.parents, *self.fine_bounds, int(add), self.par_fine)
+
+
+def _axis_weights(n: int, bc: str) -> np.ndarray:
+    w = np.ones(n)
+    if bc == "neumann":
+        w[0] = w[-1] = 0.5
+    return w
+
+
+def star_stencil(problem: GridProblem) -> np.ndarray:
+    """The compact (5-/7-point) operator in symmetric form, ``(2 dim + 1,) + shape``.
+
+    Entry order as :func:`galerkin.star_offsets`. Couplings are face
+    coefficients over ``h^2``, times the cell weights of the other axes on
+    Neumann grids (where a wall node has no coupling across the wall): this
+    is ``W L`` with ``W`` the Neumann cell weights, symmetric. The centre is
+    minus the sum of the couplings, those to Dirichlet boundary nodes included.
+    """
+    dim, n, bc = problem.dim, problem.n, problem.bc
+    shape = (n,) * dim
+    kf = problem.face_coefficients()
+    w1 = _axis_weights(n, bc)
+    S = np.zeros((2 * dim + 1,) + shape)
+    for a in range(dim):
+        plus = np.ones(shape) if kf is None else kf[a].copy()
+        minus = np.roll(plus, 1, axis=a)  # the face between idx - e_a and idx
+        if bc == "neumann":
+            lo = [slice(None)] * dim
+            lo[a] = 0
+            minus[tuple(lo)] = 0.0
+            lo[a] = -1
+            plus[tuple(lo)] = 0.0
+        across = np.ones(shape)
+        for b in range(dim):
+            if b != a:
+                sh = [1] * dim
+                sh[b] = n
+                across = across * w1.reshape(sh)
+        S[1 + 2 * a] = minus * across / problem.h ** 2
+        S[2 + 2 * a] = plus * across / problem.h ** 2
+    S[0] = -S[1:].sum(axis=0)
+    return S
+
+
+def star_to_full(S: np.ndarray, dim: int) -> np.ndarray:
+    """A compact stencil as a full 3^dim-point one."""
+    full = np.zeros((3 ** dim,) + S.shape[1:])
+    codes = [int((o[0] + 1) * 3 + o[1] + 1) if dim == 2
+             else int((o[0] + 1) * 9 + (o[1] + 1) * 3 + o[2] + 1)
+             for o in g.star_offsets(dim)]
+    for s, t in enumerate(codes):
+        full[t] = S[s]
+    return full
+
+
+def _coarsen(S, off, shape, bc, dim, semi, fine, parallel, smoother, weights):
+    """One Galerkin coarsening step; returns the coarse level or None."""
+    inner = tuple(slice(lo, hi) for lo, hi in fine.ranges)
+    if math.prod(hi - lo for lo, hi in fine.ranges) <= COARSEST_UNKNOWNS:
+        return None
+    axes = g.choose_axes(shape, bc, g.axis_strengths(S, off, dim, inner), semi)
+    if not any(axes):
+        return None
+    splits = [g.split_axis(n, bc, c) for n, c in zip(shape, axes)]
+    maps = [g.axis_maps(n, bc) for n in shape]
+    kinds = [sp.kind for sp in splits]
+    nbrs = [a for m in maps for a in m[2:]]
+    bounds = [b for m in maps for b in m[:2]]
+    centre = int(np.flatnonzero(~off.any(axis=1))[0])
+    Pw = np.empty((2 ** dim,) + tuple(shape))
+    k = s2 if dim == 2 else s3
+    if dim == 2:
+        k.interp_weights(S, off, centre, *kinds, *nbrs, *bounds, Pw)
+    else:
+        k.interp_weights(S, off, *kinds, *nbrs, *bounds, Pw)
+    cshape = tuple(sp.nc for sp in splits)
+    coarse = StencilLevel(cshape, bc, np.zeros((3 ** dim,) + cshape), parallel,
+                          smoother=smoother)
+    g.zero_outside(Pw, splits, coarse.ranges)
+    support = [a for sp in splits for a in (sp.sup, sp.supb, sp.supn)]
+    tables = [t for sp, n in zip(splits, shape) for t in g.product_tables(sp, n, bc)]
+    par = bool(parallel) and math.prod(cshape) >= PARALLEL_MIN_POINTS
+    kern = k.galerkin_par if par else k.galerkin_ser
+    kern(S, off, Pw, *support, *tables, *[b for r in coarse.ranges for b in r], coarse.S)
+    fine.transfer = Transfer(splits, Pw, fine, coarse, weights)
+    return coarse
+
+
+def build_galerkin(problem: GridProblem, f: np.ndarray, u0: np.ndarray,
+                   parallel: bool = False, semi: bool = True,
+                   smoother: str = "gs") -> tuple[list, CoarseSolver]:
+    """Build the Galerkin hierarchy for ``problem`` with source ``f`` and iterate ``u0``.
+
+    Level 0 works on ``u0`` (the iterate, with the Dirichlet boundary values)
+    and reads ``f`` in place. ``semi`` coarsens only strongly coupled axes
+    (module notes); ``smoother`` is one of ``levels.SMOOTHERS``.
+
+    Returns
+    -------
+    (levels, coarse_solver)
+    """
+    dim, bc, n = problem.dim, problem.bc, problem.n
+    shape = (n,) * dim
+    weights = None
+    if problem.stencil is not None:
+        S, off = problem.stencil, g.full_offsets(dim)
+        top = StencilLevel(shape, bc, S, parallel, u=u0, f=f, smoother=smoother)
+    elif bc == "periodic" and n % 2:
+        S, off = star_to_full(star_stencil(problem), dim), g.full_offsets(dim)
+        top = StencilLevel(shape, bc, S, parallel, u=u0, f=f, smoother=smoother)
+    else:
+        S, off = star_stencil(problem), g.star_offsets(dim)
+        top = Level(n, float(problem.h), dim, bc, problem.face_coefficients(), parallel,
+                    u=u0, f=f)
+        top.smoother = smoother
+        if bc == "neumann":
+            weights = [_axis_weights(n, bc) for _ in range(dim)]
+    levels = [top]
+    while True:
+        coarse = _coarsen(S, off, levels[-1].shape, bc, dim, semi, levels[-1], parallel,
+                          smoother, weights)
+        if coarse is None:
+            break
+        levels.append(coarse)
+        S, off, weights = coarse.S, g.full_offsets(dim), None
+    return levels, CoarseSolver(levels[-1])

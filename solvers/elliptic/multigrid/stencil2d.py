@@ -1,0 +1,278 @@
+"""Numba cycle kernels for 2-d Galerkin levels: 9-point stencils, P and P^T.
+
+A level stores its operator as ``S[s, i, j]`` with offset
+``(s // 3 - 1, s % 3 - 1)`` (:func:`galerkin.full_offsets`), per-axis
+neighbour maps ``imx, ipx, imy, ipy`` (periodic wrap, clamped elsewhere) and
+unknown ranges ``lox .. hix-1``, ``loy .. hiy-1``; the arrays may be
+rectangular (semicoarsened levels). ``par = 1`` runs the outer loop on all
+numba threads with the same result as ``par = 0``.
+
+Smoothing is four-colour Gauss-Seidel (colours ``(i % 2, j % 2)``: a 9-point
+stencil couples no two nodes of one colour, so each colour is a block of
+independent updates). The reverse sweep visits the colours and, within each,
+the nodes in exactly the reverse order, so that a reverse sweep is the adjoint
+of a forward sweep even where a periodic seam of odd length joins two nodes
+of one colour (those grids run serially).
+
+Transfers (``Pw[c, i, j]``, corner ``c = bx*2 + by``; see
+:mod:`solvers.elliptic.multigrid.galerkin`): :func:`prolong` adds (or writes)
+``P e`` on the fine unknowns; :func:`restrict` writes ``P^T (w r)`` on the
+coarse unknowns, ``w = wx[i] wy[j]`` (the Neumann cell weights on level 0,
+ones elsewhere).
+"""
+
+# ruff: noqa: E741 - index names follow the notation: fine (i, j), coarse (I, J)
+
+import numpy as np
+from numba import njit, prange
+
+
+@njit(cache=True, inline="always")
+def _nbsum(u, S, i, j, a, b, c, d):
+    return (S[0, i, j] * u[a, c] + S[1, i, j] * u[a, j] + S[2, i, j] * u[a, d]
+            + S[3, i, j] * u[i, c] + S[5, i, j] * u[i, d]
+            + S[6, i, j] * u[b, c] + S[7, i, j] * u[b, j] + S[8, i, j] * u[b, d])
+
+
+@njit(cache=True, inline="always")
+def _gs_row(u, f, S, imx, ipx, imy, ipy, loy, hiy, i, cj, reverse):
+    a = imx[i]
+    b = ipx[i]
+    first = loy + (cj - loy) % 2
+    if first >= hiy:
+        return
+    if reverse:
+        j = first + ((hiy - 1 - first) // 2) * 2
+        while j >= first:
+            u[i, j] = (f[i, j] - _nbsum(u, S, i, j, a, b, imy[j], ipy[j])) / S[4, i, j]
+            j -= 2
+    else:
+        for j in range(first, hiy, 2):
+            u[i, j] = (f[i, j] - _nbsum(u, S, i, j, a, b, imy[j], ipy[j])) / S[4, i, j]
+
+
+@njit(cache=True, parallel=True)
+def gs9(u, f, S, imx, ipx, imy, ipy, lox, hix, loy, hiy, reverse, par) -> None:
+    """One four-colour Gauss-Seidel sweep (forward, or the exact reverse)."""
+    for c in range(4):
+        k = 3 - c if reverse else c
+        ci = 1 if (k == 1 or k == 3) else 0
+        cj = 1 if (k == 1 or k == 2) else 0
+        first = lox + (ci - lox) % 2
+        rows = (hix - first + 1) // 2
+        if par:
+            for t in prange(rows):
+                _gs_row(u, f, S, imx, ipx, imy, ipy, loy, hiy, first + 2 * t, cj, reverse)
+        else:
+            for t in range(rows):
+                tt = rows - 1 - t if reverse else t
+                _gs_row(u, f, S, imx, ipx, imy, ipy, loy, hiy, first + 2 * tt, cj, reverse)
+
+
+@njit(cache=True, inline="always")
+def _res_row(u, f, r, S, imx, ipx, imy, ipy, loy, hiy, i):
+    a = imx[i]
+    b = ipx[i]
+    s2 = 0.0
+    for j in range(loy, hiy):
+        v = f[i, j] - S[4, i, j] * u[i, j] - _nbsum(u, S, i, j, a, b, imy[j], ipy[j])
+        r[i, j] = v
+        s2 += v * v
+    return s2
+
+
+@njit(cache=True, parallel=True)
+def residual9(u, f, r, S, imx, ipx, imy, ipy, lox, hix, loy, hiy, par) -> float:
+    """``r = f - A u`` on the unknowns (other entries untouched); returns ``||r||^2``."""
+    total = 0.0
+    if par:
+        acc = np.empty(u.shape[0])
+        for i in prange(lox, hix):
+            acc[i] = _res_row(u, f, r, S, imx, ipx, imy, ipy, loy, hiy, i)
+        for i in range(lox, hix):
+            total += acc[i]
+    else:
+        for i in range(lox, hix):
+            total += _res_row(u, f, r, S, imx, ipx, imy, ipy, loy, hiy, i)
+    return total
+
+
+@njit(cache=True, inline="always")
+def _jac_row(u, r, dinv, omega, loy, hiy, i):
+    for j in range(loy, hiy):
+        u[i, j] += omega * dinv[i, j] * r[i, j]
+
+
+@njit(cache=True, parallel=True)
+def jacobi_update(u, r, dinv, omega, lox, hix, loy, hiy, par) -> None:
+    """Damped Jacobi from a computed residual: ``u += omega r / diag``."""
+    if par:
+        for i in prange(lox, hix):
+            _jac_row(u, r, dinv, omega, loy, hiy, i)
+    else:
+        for i in range(lox, hix):
+            _jac_row(u, r, dinv, omega, loy, hiy, i)
+
+
+@njit(cache=True, inline="always")
+def _restrict_row(r, fc, Pw, wx, wy, supx, supbx, supnx, supy, supby, supny, loyc,
+                  hiyc, I):
+    for J in range(loyc, hiyc):
+        s = 0.0
+        for a in range(supnx[I]):
+            i = supx[I, a]
+            bx = supbx[I, a] * 2
+            wi = wx[i]
+            for b in range(supny[J]):
+                j = supy[J, b]
+                s += Pw[bx + supby[J, b], i, j] * wi * wy[j] * r[i, j]
+        fc[I, J] = s
+
+
+@njit(cache=True, parallel=True)
+def restrict(r, fc, Pw, wx, wy, supx, supbx, supnx, supy, supby, supny, loxc, hixc,
+             loyc, hiyc, par) -> None:
+    """``fc = P^T (w r)`` on the coarse unknowns (module notes)."""
+    if par:
+        for I in prange(loxc, hixc):
+            _restrict_row(r, fc, Pw, wx, wy, supx, supbx, supnx, supy, supby, supny,
+                          loyc, hiyc, I)
+    else:
+        for I in range(loxc, hixc):
+            _restrict_row(r, fc, Pw, wx, wy, supx, supbx, supnx, supy, supby, supny,
+                          loyc, hiyc, I)
+
+
+@njit(cache=True, inline="always")
+def _prolong_row(ec, u, Pw, pmx, ppx, pmy, ppy, loy, hiy, add, i):
+    A = pmx[i]
+    B = ppx[i]
+    for j in range(loy, hiy):
+        C = pmy[j]
+        D = ppy[j]
+        v = (Pw[0, i, j] * ec[A, C] + Pw[1, i, j] * ec[A, D]
+             + Pw[2, i, j] * ec[B, C] + Pw[3, i, j] * ec[B, D])
+        if add:
+            u[i, j] += v
+        else:
+            u[i, j] = v
+
+
+@njit(cache=True, parallel=True)
+def prolong(ec, u, Pw, pmx, ppx, pmy, ppy, lox, hix, loy, hiy, add, par) -> None:
+    """``u += P ec`` (``add = 1``) or ``u = P ec`` on the fine unknowns."""
+    if par:
+        for i in prange(lox, hix):
+            _prolong_row(ec, u, Pw, pmx, ppx, pmy, ppy, loy, hiy, add, i)
+    else:
+        for i in range(lox, hix):
+            _prolong_row(ec, u, Pw, pmx, ppx, pmy, ppy, loy, hiy, add, i)
+
+
+# --- set-up: operator-dependent interpolation and the Galerkin product --------
+
+@njit(cache=True)
+def interp_weights(S, off, centre, kx, ky, imx, ipx, imy, ipy, lox, hix, loy, hiy,
+                   Pw) -> None:
+    """Operator-dependent interpolation weights ``Pw`` (``galerkin`` notes).
+
+    ``S`` (ns, nx, ny) with offsets ``off`` (ns, 3) and centre entry ``centre``;
+    ``kx``, ``ky`` the C/F kinds. Edges (one F axis) take the collapsed stencil,
+    cell centres (two F axes) the full one over the interpolated edges.
+    """
+    ns = S.shape[0]
+    Pw[:] = 0.0
+    for i in range(lox, hix):
+        fx = kx[i]
+        for j in range(loy, hiy):
+            fy = ky[j]
+            if fx == 0 and fy == 0:
+                Pw[0, i, j] = 1.0
+            elif fx + fy == 1:
+                lo = 0.0
+                hi = 0.0
+                c0 = 0.0
+                for s in range(ns):
+                    o = off[s, 0] if fx else off[s, 1]
+                    v = S[s, i, j]
+                    if o < 0:
+                        lo += v
+                    elif o > 0:
+                        hi += v
+                    else:
+                        c0 += v
+                absum = abs(lo) + abs(hi)
+                if absum == 0.0:
+                    continue
+                if not c0 < -1e-12 * absum:  # guard a collapsed centre of the wrong sign
+                    c0 = -absum
+                Pw[0, i, j] = -lo / c0
+                Pw[2 if fx else 1, i, j] = -hi / c0
+    for i in range(lox, hix):
+        if kx[i] == 0:
+            continue
+        for j in range(loy, hiy):
+            if ky[j] == 0:
+                continue
+            c0 = S[centre, i, j]
+            absum = 0.0
+            for s in range(ns):
+                if s != centre:
+                    absum += abs(S[s, i, j])
+            if absum == 0.0:
+                continue
+            if not c0 < -1e-12 * absum:
+                c0 = -absum
+            for s in range(ns):
+                v = S[s, i, j]
+                if s == centre or v == 0.0:
+                    continue
+                ox = off[s, 0]
+                oy = off[s, 1]
+                a = imx[i] if ox < 0 else (ipx[i] if ox > 0 else i)
+                b = imy[j] if oy < 0 else (ipy[j] if oy > 0 else j)
+                fac = -v / c0
+                if ox != 0 and oy != 0:  # a C node
+                    Pw[(ox > 0) * 2 + (oy > 0), i, j] += fac * Pw[0, a, b]
+                elif ox != 0:  # C in x, F in y: its two y-parents
+                    bx = (ox > 0) * 2
+                    Pw[bx, i, j] += fac * Pw[0, a, b]
+                    Pw[bx + 1, i, j] += fac * Pw[1, a, b]
+                else:  # F in x, C in y
+                    by = int(oy > 0)
+                    Pw[by, i, j] += fac * Pw[0, a, b]
+                    Pw[2 + by, i, j] += fac * Pw[2, a, b]
+
+
+def _galerkin_py(S, off, Pw, supx, supbx, supnx, supy, supby, supny, tqx, tnx, tdx, tex,
+                 tqy, tny, tdy, tey, loxc, hixc, loyc, hiyc, Sc):
+    ns = S.shape[0]
+    for I in prange(loxc, hixc):
+        for J in range(loyc, hiyc):
+            for a in range(supnx[I]):
+                px = supx[I, a]
+                bx = supbx[I, a] * 2
+                for b in range(supny[J]):
+                    py = supy[J, b]
+                    wi = Pw[bx + supby[J, b], px, py]
+                    if wi == 0.0:
+                        continue
+                    for s in range(ns):
+                        av = S[s, px, py]
+                        if av == 0.0:
+                            continue
+                        av *= wi
+                        ox = off[s, 0] + 1
+                        oy = off[s, 1] + 1
+                        qx = tqx[I, a, ox]
+                        qy = tqy[J, b, oy]
+                        for kx in range(tnx[I, a, ox]):
+                            dx = tdx[I, a, ox, kx] * 3
+                            ex = tex[I, a, ox, kx] * 2
+                            for ky in range(tny[J, b, oy]):
+                                Sc[dx + tdy[J, b, oy, ky], I, J] += (
+                                    av * Pw[ex + tey[J, b, oy, ky], qx, qy])
+
+
+galerkin_par = njit(cache=True, parallel=True)(_galerkin_py)
+galerkin_ser = njit(cache=True)(_galerkin_py)
