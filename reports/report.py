@@ -4,7 +4,8 @@ Public API
 ----------
 default_studies(full=False, contact=True) -> (list[study], list[str])
     The catalogue at the quick (default) or publication (``full``) budget
-    (one report section per study; see :mod:`reports.studies`), the contact
+    (one report section per study; see :mod:`reports.studies`), the elliptic
+    stiff-cases table (:class:`reports.render.stiff.StiffStudy`), the contact
     study (:class:`reports.contact.ContactStudy`, at ``CONTACT_RESOLUTION``)
     unless ``contact`` is False, and the notes on what was skipped and why.
 build_report(studies, out, workers=None, scheduler=None, benchmarks=None,
@@ -51,6 +52,12 @@ SPH_RESOLUTIONS = {
 ELLIPTIC_PROBLEMS = ("laplace-box", "poisson-2d")
 ELLIPTIC_SIZES = ((17, 33, 65, 129, 257), (17, 33, 65, 129, 257, 513, 1025))
 ELLIPTIC_WP_N = (129, 257)
+# The stiff-cases table (issue 12): uneven sizes on purpose (n - 1 = 99, 999).
+STIFF_PROBLEMS = ("poisson-2d", "laplace-box", "high-contrast", "high-contrast@contrast=1e8",
+                  "checkerboard", "anisotropic@eps=1e-2", "anisotropic",
+                  "anisotropic@eps=1e-4", "rotated-anisotropic", "neumann-2d-mean")
+STIFF_METHODS = ("multigrid", "mg-cg", "cg", "pyamg-rs", "pyamg-sa")
+STIFF_N = (100, 1000)
 
 
 def default_studies(full: bool = False, contact: bool = True) -> tuple[list, list[str]]:
@@ -78,6 +85,9 @@ def default_studies(full: bool = False, contact: bool = True) -> tuple[list, lis
                              (CONVERGENCE_RTOL,), title=f"{name} (discretisation error)"))
         studies.append(Study("elliptic", name, wp_methods, (ELLIPTIC_WP_N[level],),
                              tuple(WP_TOLERANCES), "tolerance", f"{name} (tolerance sweep)"))
+    from reports.render.stiff import StiffStudy
+
+    studies.append(StiffStudy(STIFF_PROBLEMS, STIFF_METHODS, STIFF_N[level]))
     if contact:
         studies.append(ContactStudy(resolution=CONTACT_RESOLUTION[level]))
     return studies, notes

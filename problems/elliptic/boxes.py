@@ -18,10 +18,11 @@ derivative), ``inclusion`` (``k = contrast`` in the centred square of side
 ``inclusion_size``, 1 outside) and ``checkerboard`` (``k = contrast`` on the
 odd cells of a ``cells x cells`` board, 1 on the others; a node on an
 interface takes the value of the cell below it). The last two have no exact
-continuous solution (``f = 1``). Neumann sources are projected onto the
-compatible subspace (their discrete weighted mean, O(h^2), is removed) and
-the exact solution shifted to zero weighted mean; ``source_mean`` then
-adds an incompatible constant (periodic and Neumann problems).
+continuous solution (``f = 1``). Periodic and Neumann sources are projected
+onto the compatible subspace (their discrete weighted mean is removed: an
+aliasing error on the torus, spectrally small; O(h^2) for Neumann) and the
+exact solution shifted to zero weighted mean; ``source_mean`` then adds an
+incompatible constant.
 """
 
 from __future__ import annotations
@@ -197,7 +198,7 @@ class EllipticProblem(Problem):
         grid = GridProblem(f=np.ascontiguousarray(f, dtype=float), h=h, bc=self.bc,
                            boundary=boundary, k=k, exact=exact, name=self.name,
                            stencil=stencil)
-        if self.bc == "neumann":  # compatible source, zero-mean exact solution
+        if grid.singular:  # compatible source, zero-mean exact solution
             w = grid.weights()
             np.subtract(grid.f, np.sum(w * grid.f) / np.sum(w), out=grid.f)
             if exact is not None:

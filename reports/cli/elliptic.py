@@ -1,41 +1,61 @@
 """The ``hydroverify elliptic`` command.
 
 ``hydroverify elliptic PROBLEM --n N --method M[,M...] [--stop step|residual|iterations]
-[--atol X] [--rtol X] [--maxiter K] [--omega W] [--remove-mean] [--json]``
-solves and prints, per method, iterations, wall time, final residual, true
-max error against the exact discrete solution and the error against the
-continuous solution (where one exists). ``--json`` prints one JSON object per
-method (``RECORD_KEYS``). A method that refuses the grid (e.g. multigrid on a
-size that does not coarsen) gets a row with ``stop_reason = "refused: ..."``
-and null numbers, and the exit status is 1. ``--work-precision`` and
-``--convergence`` run the ``work-precision`` and ``converge`` studies
-(``reports.cli.studies``) into ``--out``.
+[--atol X] [--rtol X] [--maxiter K] [--omega W] [--coarsening C] [--smoother S]
+[--eps E] [--contrast C] [--angle A] [--remove-mean] [--json]``
+solves and prints, per method, its status, iterations, wall time, final
+residual, measured convergence factor, true max error against the exact
+discrete solution and the error against the continuous solution (where one
+exists). ``--json`` prints one JSON object per method (``RECORD_KEYS``).
+
+Everything is checked before any work (``reports.runners.elliptic.check_case``):
+a bad tolerance, ``--omega``, ``--maxiter``, coarsening, smoother, problem
+parameter, a method that cannot solve the problem, or a size whose memory
+estimate exceeds what the machine has is one line on stderr and exit status
+2. A peer method whose library is not installed (``pyamg-rs``, ``pyamg-sa``)
+is skipped with a line on stderr and a ``skipped`` row; the others run. Exit
+status 0 when every method that ran met its stopping rule, 1 otherwise
+(maxiter, stagnated, diverged, or nothing ran). ``--maxiter 0`` evaluates the
+initial guess (zero interior) without iterating: its residual and errors,
+status ``maxiter`` unless the guess already meets the rule; without
+``--maxiter`` each method's default follows its expected work.
+``--work-precision`` and ``--convergence`` run the ``work-precision`` and
+``converge`` studies (``reports.cli.studies``) into ``--out``.
 """
 
 from __future__ import annotations
 
 import json
+import sys
 
 from problems.elliptic import PROBLEMS
 from reports.cli.args import add_sweep_options
 from reports.runners.elliptic import (
     RECORD_KEYS,
-    applicable,
+    check_case,
     parse_methods,
-    refused_record,
+    skipped_record,
     solve_case,
 )
+from solvers.elliptic.peers import PeerUnavailable
 
 DEFAULT_OUT = "hydroverify-elliptic"
 DEFAULT_N = 65
 DEFAULT_TOL = {"step": 1e-7, "residual": 1e-8}
+# CLI flag -> (problem field, coefficient kinds it applies to)
+PROBLEM_FLAGS = {"eps": ("eps", ("anisotropic", "rotated")),
+                 "contrast": ("contrast", ("inclusion", "checkerboard")),
+                 "angle": ("angle", ("rotated",))}
+# CLI flag -> method option
+METHOD_FLAGS = ("omega", "coarsening", "smoother")
 
 
 def register(subparsers) -> None:
     """Add the ``elliptic`` sub-command."""
     p = subparsers.add_parser("elliptic", help="run elliptic solvers on a problem",
                               description=__doc__.split("\n\n")[1])
-    p.add_argument("problem", help="one of: " + ", ".join(PROBLEMS))
+    p.add_argument("problem", help="one of: " + ", ".join(PROBLEMS)
+                   + "; or a variant NAME@key=value (eps, contrast, angle, cells)")
     p.add_argument("--n", type=int, default=DEFAULT_N,
                    help=f"points per side (default {DEFAULT_N})")
     p.add_argument("--method", default=None,
@@ -44,8 +64,19 @@ def register(subparsers) -> None:
     p.add_argument("--stop", default="residual", choices=("step", "residual", "iterations"))
     p.add_argument("--atol", type=float, default=None)
     p.add_argument("--rtol", type=float, default=None)
-    p.add_argument("--maxiter", type=int, default=None)
+    p.add_argument("--maxiter", type=int, default=None,
+                   help="iteration budget (default: from each method's expected work; "
+                        "0 evaluates the initial guess without iterating)")
     p.add_argument("--omega", type=float, default=None, help="SOR factor (default optimal)")
+    p.add_argument("--coarsening", default=None,
+                   help="multigrid coarsening: auto, geometric, galerkin, semi")
+    p.add_argument("--smoother", default=None, help="multigrid smoother: gs, jacobi")
+    p.add_argument("--eps", type=float, default=None,
+                   help="anisotropy ratio of the anisotropic problems (> 0)")
+    p.add_argument("--contrast", type=float, default=None,
+                   help="coefficient contrast of high-contrast and checkerboard (> 0)")
+    p.add_argument("--angle", type=float, default=None,
+                   help="direction of the strong axis of rotated-anisotropic (degrees)")
     p.add_argument("--remove-mean", action="store_true",
                    help="subtract a non-zero source mean on singular problems")
     p.add_argument("--json", action="store_true", help="one JSON object per method")
@@ -60,10 +91,18 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
-def _problem(name):
-    if name not in PROBLEMS:
-        raise ValueError(f"unknown elliptic problem {name!r}; known: {', '.join(PROBLEMS)}")
-    return PROBLEMS[name]
+def _problem(name, args):
+    problem = PROBLEMS.variant(name)  # a catalogue name or a variant such as x@eps=1e-4
+    changes = {}
+    for flag, (fld, kinds) in PROBLEM_FLAGS.items():
+        value = getattr(args, flag, None)
+        if value is None:
+            continue
+        if getattr(problem, "coefficient", "one") not in kinds:
+            have = [p for p, q in PROBLEMS.items() if getattr(q, "coefficient", "") in kinds]
+            raise ValueError(f"--{flag} applies to {', '.join(have)}; not to {name}")
+        changes[fld] = value
+    return problem.with_options(**changes) if changes else problem
 
 
 def _fmt(v, spec=".3e"):
@@ -82,84 +121,102 @@ def default_sizes(problem, n_max: int) -> list[int]:
     return sizes
 
 
+def _method_options(args, methods) -> dict:
+    """The method options given on the command line, refused where no method takes them."""
+    from solvers.elliptic.methods import METHOD_OPTIONS
+
+    per = {m: {} for m in methods}
+    for flag in METHOD_FLAGS:
+        value = getattr(args, flag)
+        if value is None:
+            continue
+        takes = [m for m in METHOD_OPTIONS if flag in METHOD_OPTIONS[m]]
+        others = [m for m in methods if m not in takes]
+        if others:
+            raise ValueError(f"--{flag} applies to {', '.join(takes)}; not to "
+                             f"{', '.join(others)}")
+        for m in methods:
+            per[m][flag] = value
+    if args.remove_mean:
+        for m in methods:
+            per[m]["remove_mean"] = True
+    return per
+
+
 def run(args) -> int:
     """Entry of ``hydroverify elliptic``; returns the exit status."""
-    problem = _problem(args.problem)
+    problem = _problem(args.problem, args)
     if args.work_precision or args.convergence:
         return _study(problem, args)
     methods = parse_methods(args.method or "cg")
-    options = {"remove_mean": True} if args.remove_mean else {}
-    if args.omega is not None:
-        from solvers.elliptic.methods import METHOD_OPTIONS
-
-        takes = [m for m in METHOD_OPTIONS if "omega" in METHOD_OPTIONS[m]]
-        others = [m for m in methods if m not in takes]
-        if others:
-            raise ValueError(f"--omega applies to {', '.join(takes)}; not to "
-                             f"{', '.join(others)}")
-        options["omega"] = args.omega
+    per = _method_options(args, methods)
     atol, rtol = args.atol, args.rtol
     if args.stop == "step" and atol is None:
         atol = DEFAULT_TOL["step"]
     if args.stop == "residual" and atol is None and rtol is None:
         rtol = DEFAULT_TOL["residual"]
-    # Refuse bad input before any work: the grid size and the stopping rule are
-    # checked by their own definitions (the problem, stopping.make_rule).
-    from solvers.elliptic.stopping import make_rule
-
-    problem.build(args.n)
-    make_rule(args.stop, atol=atol, rtol=rtol, maxiter=args.maxiter)
-    for m in methods:
-        if not applicable(problem, m):
-            raise ValueError(f"method {m!r} cannot solve {problem.name!r} ({problem.bc}, "
-                             f"{'constant' if problem.constant_coefficient else 'variable'} "
-                             "coefficient)")
-    records = []
+    rule = {"stop": args.stop, "atol": atol, "rtol": rtol, "maxiter": args.maxiter}
+    # Refuse bad input before any work: every method is checked first.
+    skipped = {}
     for m in methods:
         try:
-            records.append(solve_case(problem, args.n, m, stop=args.stop, atol=atol,
-                                      rtol=rtol, maxiter=args.maxiter, options=options))
-        except ValueError as exc:  # e.g. multigrid refusing a grid it cannot coarsen
-            records.append(refused_record(m, exc))
-    status = 1 if any(r["iterations"] is None for r in records) else 0
+            check_case(problem, args.n, m, options=per[m], **rule)
+        except PeerUnavailable as exc:
+            skipped[m] = exc
+            sys.stderr.write(f"hydroverify: {m}: skipped: {exc}\n")
+    records = []
+    for m in methods:
+        if m in skipped:
+            records.append(skipped_record(m, skipped[m]))
+            continue
+        records.append(solve_case(problem, args.n, m, options=per[m], **rule))
+    ran = [r for r in records if r["iterations"] is not None]
+    status = 0 if ran and all(r["converged"] for r in ran) else 1
     if args.json:
         for rec in records:
-            print(json.dumps({k: rec[k] for k in RECORD_KEYS}))
+            print(json.dumps({k: rec.get(k) for k in RECORD_KEYS}))
         return status
-    print(f"{problem.name}: n = {args.n}, h = {1.0 / (args.n - (problem.bc != 'periodic')):.6g}, "
-          f"stop = {args.stop}, atol = {atol}, rtol = {rtol}")
-    print(f"{'method':<13}{'iters':>8} {'conv':>5} {'wall [s]':>10} {'residual':>10} "
-          f"{'true err':>10} {'cont err':>10}  stop reason")
+    h = 1.0 / (args.n - (problem.bc != "periodic"))
+    print(f"{problem.name}: n = {args.n}, h = {h:.6g}, stop = {args.stop}, atol = {atol}, "
+          f"rtol = {rtol}, maxiter = {args.maxiter if args.maxiter is not None else 'default'}")
+    print(f"{'method':<13}{'status':>10}{'iters':>8} {'wall [s]':>10} {'residual':>10} "
+          f"{'factor':>7} {'true err':>10} {'cont err':>10}  stop reason")
     for r in records:
         if r["iterations"] is None:
-            print(f"{r['method']:<13}{'-':>8} {'-':>5} {'-':>10} {'-':>10} {'-':>10} "
-                  f"{'-':>10}  {r['stop_reason']}")
+            print(f"{r['method']:<13}{'skipped':>10}{'-':>8} {'-':>10} {'-':>10} {'-':>7} "
+                  f"{'-':>10} {'-':>10}  {r['stop_reason']}")
             continue
-        print(f"{r['method']:<13}{r['iterations']:>8d} {str(r['converged']):>5} "
+        solver_status = "converged" if r["converged"] else r["status"].split(":")[0]
+        print(f"{r['method']:<13}{solver_status:>10}{r['iterations']:>8d} "
               f"{r['wall_seconds']:>10.4f} {_fmt(r['residual']):>10} "
-              f"{_fmt(r['true_error_max']):>10} {_fmt(r['continuum_error_max']):>10}  "
-              f"{r['stop_reason']}")
+              f"{_fmt(r['factor'], '.3f'):>7} {_fmt(r['true_error_max']):>10} "
+              f"{_fmt(r['continuum_error_max']):>10}  {r['stop_reason']}")
     for r in records:
         removed = r["info"].get("mean_removed")
         if removed:
             print(f"{r['method']}: the source had mean {removed:.6g}; it was removed "
                   "(the singular problem has no solution otherwise)")
-    if status:
-        print("some methods refused this problem (exit status 1)")
+    refs = {r["reference"] for r in records if r.get("reference")}
+    if refs:
+        print("true err: against the exact discrete solution by " + ", ".join(sorted(refs)))
     return status
 
 
 def _study(problem, args) -> int:
     """``--work-precision`` / ``--convergence``: the same code as the study commands."""
     from reports.cli.studies import run_single, study_for
-    from solvers.elliptic.methods import METHODS
+    from reports.runners.elliptic import applicable
+    from solvers.elliptic.methods import METHODS, PEERS
+    from solvers.elliptic.peers import available
 
-    if args.json or args.omega is not None or args.maxiter is not None:
-        raise ValueError("--json, --omega and --maxiter apply to single solves, not to "
+    single = ("omega", "maxiter", "coarsening", "smoother", "eps", "contrast", "angle")
+    if args.json or any(getattr(args, a) is not None for a in single):
+        raise ValueError("--json, --omega, --maxiter, --coarsening, --smoother and the "
+                         "problem parameters apply to single solves, not to "
                          "--work-precision or --convergence")
     if args.work_precision:
         chosen = args.method if args.method not in (None, "all") else ",".join(
-            m for m in METHODS if applicable(problem, m))
+            m for m in METHODS if applicable(problem, m) and (m not in PEERS or available()))
         study = study_for(problem.name, chosen, str(args.n), None, None, "tolerance")
     else:
         sizes = ",".join(str(n) for n in default_sizes(problem, args.n))

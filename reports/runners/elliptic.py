@@ -1,9 +1,14 @@
 """The one elliptic run path: ``elliptic``, ``report``, ``converge`` and ``work-precision``.
 
-:func:`solve_case` warms the method up (JIT) on a tiny grid of the same kind
-and once more on the grid itself (size-dependent compiled paths), solves,
-and scores the result against the exact discrete solution (the true error
-of the iteration) and, where one exists, the exact continuous solution (the
+:func:`check_case` refuses, before any array is allocated, what cannot run:
+the method and its options (``solvers.elliptic.methods.check_call``), the
+problem's parameters, and a size whose memory estimate (the problem's
+arrays, the solver's, the reference solve's; ``solvers.elliptic.budget``)
+exceeds what the machine has available. :func:`solve_case` then warms the
+method up (JIT) on a tiny grid of the same kind and once more on the grid
+itself (two iterations: size-dependent compiled paths), solves, and scores
+the result against the exact discrete solution (the true error of the
+iteration) and, where one exists, the exact continuous solution (the
 discretisation error; :mod:`reports.scoring`). A solve shorter than
 ``SHORT_RUN_SECONDS`` is repeated up to ``MAX_REPEATS`` times in all and the
 minimum wall time kept (the solves are deterministic).
@@ -20,11 +25,16 @@ import time
 import numpy as np
 
 from problems.elliptic import exact_discrete
+from problems.elliptic.discrete import exact_discrete_method, reference_method
 from reports.scoring import centre_value, elliptic_errors
-from solvers.elliptic.methods import DIRECT_METHODS, METHODS, solve
+from solvers.elliptic import budget
+from solvers.elliptic.methods import DIRECT_METHODS, METHODS, check_call, solve
+from solvers.elliptic.peers import PeerUnavailable
+from solvers.elliptic.stopping import REASON_MAXITER
 
-RECORD_KEYS = ("method", "iterations", "converged", "stop_reason", "wall_seconds",
-               "residual", "true_error_max", "continuum_error_max")
+RECORD_KEYS = ("method", "status", "iterations", "converged", "stop_reason", "wall_seconds",
+               "residual", "relative_residual", "factor", "true_error_max", "reference",
+               "continuum_error_max")
 """The keys of ``hydroverify elliptic --json`` (one object per method)."""
 
 # Smallest grids used to trigger JIT compilation before timing
@@ -32,6 +42,8 @@ RECORD_KEYS = ("method", "iterations", "converged", "stop_reason", "wall_seconds
 WARMUP_N = {"dirichlet": 9, "neumann": 9, "periodic": 8}
 SHORT_RUN_SECONDS = 1.0
 MAX_REPEATS = 3
+MEMORY_FRACTION = 0.9
+"""A case may use at most this fraction of the memory available at its start."""
 
 
 def parse_methods(text: str) -> list[str]:
@@ -52,13 +64,84 @@ def applicable(problem, method: str) -> bool:
     """Whether ``method`` can solve the catalogue ``problem`` at all.
 
     The transform solvers need the plain Laplacian: sine transforms a Dirichlet
-    box, FFTs a periodic one.
+    box, FFTs a periodic one. The relaxation sweeps take 5-/7-point operators,
+    not a general stencil.
     """
     if method == "dst":
         return problem.bc == "dirichlet" and problem.constant_coefficient
     if method == "fft":
         return problem.bc == "periodic" and problem.constant_coefficient
+    if method in ("jacobi", "gauss-seidel", "sor", "red-black"):
+        return problem.operator != "stencil"
     return True
+
+
+def memory_estimate(problem, n: int, method: str, options: dict | None = None) -> dict:
+    """Bytes one case needs: ``{"problem", "solver", "reference", "total"}``."""
+    options = options or {}
+    op = problem.operator
+    ref = reference_method(problem.dim, n, problem.bc, op == "one")
+    out = {"problem": problem.memory_bytes(n),
+           "solver": budget.memory_bytes(method, problem.dim, n, op,
+                                         options.get("coarsening", "auto")),
+           "reference": budget.memory_bytes(ref, problem.dim, n, op) + 8 * n ** problem.dim}
+    out["total"] = sum(out.values())
+    return out
+
+
+def _gib(b: float) -> str:
+    return f"{b / 2 ** 30:.2f} GiB"
+
+
+def check_memory(problem, n: int, method: str, options: dict | None = None,
+                 available: int | None = None) -> dict:
+    """The memory estimate, or ValueError when it exceeds what the machine has."""
+    est = memory_estimate(problem, n, method, options)
+    avail = budget.available_bytes() if available is None else available
+    if avail is not None and est["total"] > MEMORY_FRACTION * avail:
+        raise ValueError(
+            f"{problem.name} at n = {n} with {method} needs about {_gib(est['total'])} "
+            f"(problem {_gib(est['problem'])}, solver {_gib(est['solver'])}, exact "
+            f"reference {_gib(est['reference'])}); this machine has {_gib(avail)} "
+            "available")
+    return est
+
+
+def check_case(problem, n: int, method: str, *, stop: str = "residual",
+               tol: float | None = None, atol: float | None = None,
+               rtol: float | None = None, maxiter: int | None = None,
+               options: dict | None = None) -> dict:
+    """Everything :func:`solve_case` would refuse, before any work; returns the
+    memory estimate (:func:`memory_estimate`).
+
+    Raises
+    ------
+    ValueError
+        Bad method, option, tolerance, grid size, or not enough memory.
+    solvers.elliptic.peers.PeerUnavailable
+        A peer whose library is not installed (the caller may skip it).
+    """
+    options = {**problem.solve_options, **(options or {})}
+    if not applicable(problem, method):
+        raise ValueError(f"method {method!r} cannot solve {problem.name!r} ({problem.bc}, "
+                         f"{problem.operator} operator)")
+    check_call(method, None, stop=stop, tol=tol, atol=atol, rtol=rtol, maxiter=maxiter,
+               **options)
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 3:
+        raise ValueError(f"grid too small or not an integer: n = {n!r}; need n >= 3 "
+                         "points per side")
+    return check_memory(problem, n, method, options)
+
+
+def _status(res) -> str:
+    """``ok``, or the solver status (``maxiter``, ``stagnated``, ``diverged``), with
+    ``(round-off floor)`` for a stagnation there; the full reason is the record's
+    ``stop_reason``."""
+    if res.converged:
+        return "ok"
+    if res.status == "stagnated" and "round-off floor" in res.stop_reason:
+        return "stagnated (round-off floor)"
+    return res.status or ("maxiter" if res.stop_reason == REASON_MAXITER else "failed")
 
 
 def solve_case(problem, n: int, method: str, *, stop: str = "residual",
@@ -70,42 +153,60 @@ def solve_case(problem, n: int, method: str, *, stop: str = "residual",
     Returns
     -------
     dict
-        ``status`` ("ok" or "not-converged: <reason>"), ``method``,
+        ``status`` ("ok", or the solver status: "maxiter", "stagnated",
+        "stagnated (round-off floor)", "diverged"), ``solver_status``, ``method``,
         ``iterations``, ``converged``, ``stop_reason``, ``wall_seconds``,
         ``compile_seconds``, ``repeats``, ``residual`` (final true residual
-        norm), ``h``, ``true_error_max`` (against the exact discrete solution),
+        norm), ``relative_residual``, ``factor`` (measured convergence
+        factor), ``h``, ``true_error_max`` (against the exact discrete
+        solution) and ``reference`` (the method that computed it),
         ``continuum_error_max`` and ``errors`` (against the exact continuous
         solution, where one exists), ``u_centre``/``u_centre_exact`` (where
-        the grid has a centre node), ``info`` (the method's scalar notes) and,
-        with ``keep_solution``, ``u``.
+        the grid has a centre node), ``memory_estimate_bytes``, ``info`` (the
+        method's scalar notes) and, with ``keep_solution``, ``u``.
+
+    Raises
+    ------
+    ValueError
+        As :func:`check_case`.
     """
     if method not in METHODS:
         raise ValueError(f"unknown elliptic method {method!r}; known: {', '.join(METHODS)}")
-    options = {**problem.solve_options, **(options or {})}
     rule = {"stop": stop, "tol": tol, "atol": atol, "rtol": rtol, "maxiter": maxiter}
+    est = check_case(problem, n, method, options=options, **rule)
+    options = {**problem.solve_options, **(options or {})}
     grid = problem.build(n)
+    check_call(method, grid, **rule, **options)  # size and source checks, before the work
     t0 = time.perf_counter()
-    solve(problem.build(WARMUP_N[problem.bc]), method, **rule, **options)
+    warm_rule = dict(rule, maxiter=2) if stop == "iterations" else rule
+    solve(problem.build(WARMUP_N[problem.bc]), method, **warm_rule, **options)
     # Same grid, two iterations: compiles size-dependent (e.g. parallel) paths too.
     warm = dict(rule, maxiter=None if method in DIRECT_METHODS else 2)
-    solve(problem.build(n), method, **warm, **options)
+    solve(grid, method, **warm, **options)
     compile_seconds = time.perf_counter() - t0
-    ref = exact_discrete(grid, remove_mean=options.get("remove_mean", False))
+    remove = options.get("remove_mean", False)
+    ref = exact_discrete(grid, remove_mean=remove)
     res = solve(grid, method, reference=ref, **rule, **options)
     walls = [res.wall_seconds]
     while min(walls) < SHORT_RUN_SECONDS and len(walls) < MAX_REPEATS:
         walls.append(solve(grid, method, **rule, **options).wall_seconds)
     errors = elliptic_errors(grid, res.u)
+    from solvers.elliptic.operators import source_norm
+
+    bnorm = source_norm(grid)
+    residual = float(res.residual_history[-1])
     record = {
-        "method": method,
-        "status": "ok" if res.converged else f"not-converged: {res.stop_reason}",
+        "method": method, "status": _status(res), "solver_status": res.status,
         "iterations": int(res.iterations), "converged": bool(res.converged),
         "stop_reason": res.stop_reason, "wall_seconds": min(walls),
         "compile_seconds": compile_seconds, "repeats": len(walls),
-        "residual": float(res.residual_history[-1]), "h": float(grid.h),
+        "residual": residual,
+        "relative_residual": residual / bnorm if bnorm > 0 else residual,
+        "factor": res.factor, "h": float(grid.h),
         "true_error_max": res.true_error_max,
+        "reference": exact_discrete_method(grid, remove),
         "continuum_error_max": errors["u"]["Linf"] if errors else None,
-        "errors": errors,
+        "errors": errors, "memory_estimate_bytes": int(est["total"]),
         "info": {k: v for k, v in res.info.items() if _jsonable(v)},
     }
     centre = centre_value(grid, res.u)
@@ -121,6 +222,13 @@ def refused_record(method: str, exc: Exception) -> dict:
     rec = {k: None for k in RECORD_KEYS}
     rec.update(method=method, converged=False, status=f"refused: {exc}",
                stop_reason=f"refused: {exc}", info={}, errors={})
+    return rec
+
+
+def skipped_record(method: str, exc: PeerUnavailable) -> dict:
+    """The record of a peer method whose library is not installed."""
+    rec = refused_record(method, exc)
+    rec.update(status=f"skipped: {exc}", stop_reason=f"skipped: {exc}")
     return rec
 
 

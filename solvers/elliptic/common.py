@@ -19,7 +19,8 @@ finish(problem, u, f, method, iterations, history, converged, reason, t0, info,
     final residual to the history, stamps the wall time since ``t0``, sets
     the status and the measured convergence factor and, given the run's
     ``stopping.Monitor``, records ``maxiter``, ``expected_iterations`` and
-    ``residual_floor`` (a stagnation at that floor says so in its reason).
+    ``residual_floor`` (a stagnation at that floor says so in its reason, and
+    the factor then measures the iterations before the floor).
 convergence_factor(history) -> float | None
     ``(r_k / r_0)^(1/k)`` of a residual history.
 """
@@ -122,6 +123,10 @@ def finish(problem: GridProblem, u: np.ndarray, f: np.ndarray, method: str,
     if monitor is not None and np.all(np.isfinite(u)):
         floor = residual_floor(problem, u, f)
         info["residual_floor"] = floor
+        at_floor = np.flatnonzero(hist <= FLOOR_MARGIN * floor)
+        if iterations > 0 and at_floor.size and at_floor[0] > 0:
+            # the factor of the iterations before the round-off floor
+            factor = convergence_factor(hist[:at_floor[0] + 1])
         if status == "stagnated" and hist[-1] <= FLOOR_MARGIN * floor:
             reason += (f"; this is the round-off floor of the residual (~{floor:.1e}, "
                        "operators.residual_floor): the tolerance asks for less than "

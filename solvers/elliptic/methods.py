@@ -5,15 +5,21 @@ Public API
 METHODS : dict[str, callable]
     name -> ``f(problem, *, atol, rtol, tol, stop, maxiter, x0, remove_mean,
     parallel, **specific) -> SolveResult``. Names: jacobi, gauss-seidel,
-    red-black, sor, cg, mg-cg, multigrid, dst, fft, direct.
+    red-black, sor, cg, mg-cg, multigrid, dst, fft, direct, and the optional
+    peers pyamg-rs, pyamg-sa (PyAMG; ``PEERS``).
 COMMON_OPTIONS : frozenset
     The options every method accepts (``common.COMMON_OPTIONS``).
 METHOD_OPTIONS : dict[str, frozenset]
     name -> the method-specific options it takes besides the common ones:
-    ``omega`` (sor, red-black), ``cycle``, ``pre``, ``post``, ``fmg``
-    (multigrid), ``pre``, ``post`` (mg-cg), ``workers`` (dst, fft).
+    ``omega`` (sor, red-black), ``cycle``, ``pre``, ``post``, ``fmg``,
+    ``coarsening``, ``smoother`` (multigrid), ``pre``, ``post``, ``cycle``,
+    ``coarsening``, ``smoother`` (mg-cg), ``workers`` (dst, fft), ``accel``
+    (pyamg-rs, pyamg-sa).
 DIRECT_METHODS : frozenset of the names that solve directly (dst, fft, direct).
 ITERATIVE : frozenset of the names that iterate (the others).
+check_call(method, problem=None, *, atol, rtol, tol, stop, maxiter, **options)
+    Refuses, before any work, what cannot run: names, values, stopping
+    arguments and (given the problem) the method's reach.
 solve(problem, method="cg", *, atol=None, rtol=None, tol=None, stop="residual",
       maxiter=None, x0=None, reference=None, **options) -> SolveResult
     Validates the method name and options, runs the method and, when
@@ -34,7 +40,10 @@ tol : float
 stop : {"residual", "step", "iterations"}
     The stopping rule; ``"iterations"`` runs exactly ``maxiter`` iterations.
 maxiter : int
-    Iteration budget (default ``stopping.DEFAULT_MAXITER``).
+    Iteration budget; default from the method's expected work on the model
+    problem (``stopping.Monitor``, ``budget.per_decade``). ``0`` runs no
+    iteration (the result is the initial guess, converged only if it already
+    meets the rule); the iteration rule requires it.
 x0 : ndarray
     Initial guess on the full grid (boundary entries are overwritten).
 remove_mean : bool
@@ -54,11 +63,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from .common import COMMON_OPTIONS
+from .common import COMMON_OPTIONS, check_parallel
 from .direct import direct
 from .grid import GridProblem, SolveResult
 from .krylov import cg
 from .multigrid import solve_mg_cg, solve_multigrid
+from .peers import pyamg_rs, pyamg_sa
 from .relaxation import gauss_seidel, jacobi, red_black, sor
 from .spectral import dst, fft
 
@@ -73,6 +83,8 @@ METHODS = {
     "direct": direct,
     "multigrid": solve_multigrid,
     "mg-cg": solve_mg_cg,
+    "pyamg-rs": pyamg_rs,
+    "pyamg-sa": pyamg_sa,
 }
 
 METHOD_OPTIONS = {
@@ -86,13 +98,114 @@ METHOD_OPTIONS = {
     "direct": frozenset(),
     "multigrid": frozenset({"cycle", "pre", "post", "fmg", "coarsening", "smoother"}),
     "mg-cg": frozenset({"pre", "post", "cycle", "coarsening", "smoother"}),
+    "pyamg-rs": frozenset({"accel"}),
+    "pyamg-sa": frozenset({"accel"}),
 }
+
+PEERS = frozenset({"pyamg-rs", "pyamg-sa"})
+"""Methods of another library (optional; ``peers.available()``)."""
 
 DIRECT_METHODS = frozenset({"dst", "fft", "direct"})
 ITERATIVE = frozenset(METHODS) - DIRECT_METHODS
 
 __all__ = ["METHODS", "METHOD_OPTIONS", "COMMON_OPTIONS", "DIRECT_METHODS", "ITERATIVE",
-           "solve"]
+           "PEERS", "solve", "check_call"]
+
+
+def check_call(method: str, problem: GridProblem | None = None, *,
+               atol: float | None = None, rtol: float | None = None,
+               tol: float | None = None, stop: str = "residual",
+               maxiter: int | None = None, **options) -> None:
+    """Refuse a call that cannot run, before any work.
+
+    Checks the method name, the option names and values, the stopping
+    arguments and, given ``problem``, whether the method can solve it (grid
+    size, operator, boundary kind, a compatible source on singular problems).
+
+    Parameters
+    ----------
+    method : str
+    problem : GridProblem, optional
+    atol, rtol, tol, stop, maxiter, **options
+        As for :func:`solve` (``x0`` may be among the options).
+
+    Raises
+    ------
+    ValueError
+        Saying what is wrong and what is allowed.
+    peers.PeerUnavailable
+        A peer method whose library is not installed.
+    """
+    from . import peers
+    from .multigrid import solver as mg
+    from .operators import check_compatible
+    from .relaxation.solver import check_relaxation
+    from .stopping import check_arguments, make_rule
+
+    if method not in METHODS:
+        raise ValueError(f"unknown method {method!r}; known methods: {', '.join(METHODS)}")
+    allowed = COMMON_OPTIONS | METHOD_OPTIONS[method]
+    unknown = set(options) - allowed
+    if unknown:
+        raise ValueError(f"method {method!r} does not take option(s) "
+                         f"{', '.join(sorted(unknown))}; it takes: {', '.join(sorted(allowed))}")
+    if method in DIRECT_METHODS:
+        check_arguments(stop, tol, atol=atol, rtol=rtol, maxiter=maxiter)
+    else:
+        make_rule(stop, tol, atol=atol, rtol=rtol, maxiter=maxiter)
+    check_parallel(options.get("parallel"))
+    if not isinstance(options.get("remove_mean", False), (bool, np.bool_)):
+        raise ValueError(f"remove_mean must be True or False, got {options['remove_mean']!r}")
+    workers = options.get("workers")
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)
+                                or workers < 1):
+        raise ValueError(f"workers must be a positive integer, got {workers!r}")
+    if method in PEERS:
+        if options.get("accel", "cg") not in peers.ACCELS:
+            raise ValueError(f"unknown accel {options['accel']!r}; allowed: "
+                             f"{', '.join(peers.ACCELS)}")
+        if not peers.available():
+            raise peers.PeerUnavailable(peers.MISSING)
+    if method in ("multigrid", "mg-cg"):
+        cycle = options.get("cycle", "V")
+        if method == "mg-cg" and cycle not in mg.SYMMETRIC_CYCLES:
+            raise ValueError(f"mg-cg needs a symmetric cycle "
+                             f"({', '.join(mg.SYMMETRIC_CYCLES)}); got {cycle!r}")
+        pre, post = options.get("pre", 2), options.get("post", 2)
+        if method == "mg-cg" and pre != post:
+            raise ValueError(f"mg-cg needs pre == post for a symmetric preconditioner, "
+                             f"got pre={pre!r}, post={post!r}")
+        coarsening = options.get("coarsening", "auto")
+        if problem is None:
+            if coarsening not in mg.COARSENINGS:
+                raise ValueError(f"unknown coarsening {coarsening!r}; allowed: "
+                                 f"{', '.join(mg.COARSENINGS)}")
+            coarsening = "semi"  # the size-independent checks only
+        else:
+            coarsening = mg.resolve_coarsening(problem, coarsening)
+        dummy = problem if problem is not None else _dummy(2)
+        mg.check_options(dummy, cycle, pre, post, options.get("fmg", False), coarsening,
+                         options.get("smoother", "gs"), options.get("x0"))
+    omega = options.get("omega")
+    if method in ("sor", "red-black") and omega is not None and problem is None:
+        check_relaxation(method, _dummy(2), omega)
+    if problem is None:
+        return
+    if method in ("jacobi", "gauss-seidel", "sor", "red-black"):
+        check_relaxation(method, problem, 1.0 if omega is None else omega)
+    if method == "dst" or method == "fft":
+        bc = "dirichlet" if method == "dst" else "periodic"
+        if problem.bc != bc or problem.k is not None or problem.stencil is not None:
+            raise ValueError(f"{method} needs a constant-coefficient {bc} problem (k = 1); "
+                             "this one is " + problem.bc
+                             + ("" if problem.k is None and problem.stencil is None
+                                else " with variable coefficients"))
+    check_compatible(problem, bool(options.get("remove_mean", False)))
+
+
+def _dummy(n: int) -> GridProblem:
+    z = np.zeros((n + 3, n + 3))
+    return GridProblem(f=z, h=1.0, boundary=z)
 
 
 def solve(problem: GridProblem, method: str = "cg", *, atol: float | None = None,
