@@ -16,10 +16,10 @@ exact_discrete(grid_problem, remove_mean=False) -> ndarray
 
 from solvers.elliptic.grid import GridProblem
 
-from .boxes import EllipticProblem, LaplaceBox, catalogue
+from .boxes import PARAMETERS, EllipticProblem, LaplaceBox, catalogue
 from .discrete import exact_discrete
 
-VARIANT_PARAMETERS = ("eps", "contrast", "angle", "cells", "inclusion_size")
+VARIANT_PARAMETERS = tuple(PARAMETERS)
 
 
 class Catalogue(dict):
@@ -41,8 +41,9 @@ class Catalogue(dict):
             if not eq or name not in VARIANT_PARAMETERS:
                 raise ValueError(f"bad variant {item!r} of {base}: give key=value with key "
                                  f"one of {', '.join(VARIANT_PARAMETERS)}")
-            if not hasattr(problem, name):
-                raise ValueError(f"{base} has no parameter {name!r}")
+            if getattr(problem, "coefficient", None) not in PARAMETERS[name]:
+                raise ValueError(f"{base} has no parameter {name!r} (it applies to "
+                                 f"{' and '.join(PARAMETERS[name])} coefficients)")
             try:
                 changes[name] = int(value) if name == "cells" else float(value)
             except ValueError:

@@ -47,6 +47,10 @@ from solvers.elliptic.grid import GridProblem
 
 REQUIRES = frozenset({"elliptic"})
 COEFFICIENTS = ("one", "anisotropic", "rotated", "inclusion", "checkerboard")
+PARAMETERS = {"eps": ("anisotropic", "rotated"), "contrast": ("inclusion", "checkerboard"),
+              "angle": ("rotated",), "cells": ("checkerboard",),
+              "inclusion_size": ("inclusion",)}
+"""The parameters a variant may set, and the coefficient kinds that use each."""
 OPERATOR_KIND = {"one": "one", "anisotropic": "k", "rotated": "stencil", "inclusion": "k",
                  "checkerboard": "k"}
 
@@ -160,9 +164,14 @@ class EllipticProblem(Problem):
         return None if self.coefficient in ("inclusion", "checkerboard") else self.solution
 
     def memory_bytes(self, n: int) -> int:
-        """Peak bytes of ``build(n)``: its arrays and the temporaries that make them."""
-        arrays = 3 + self.dim + 4  # f, exact, boundary; coordinates; source temporaries
-        arrays += {"one": 0, "k": 2 * self.dim, "stencil": 9}[self.operator]
+        """Peak bytes of ``build(n)``: its arrays and the temporaries that make them
+        (measured with tracemalloc: 13-14 arrays in 2-d, 22 in 3-d for a
+        manufactured solution, whose Hessian takes dim^2 temporaries)."""
+        if self.reference() is not None:
+            arrays = {2: 15, 3: 24}[self.dim]
+        else:
+            arrays = 4 + self.dim  # f, k, coordinates, masks
+        arrays += {"one": 0, "k": self.dim, "stencil": 9}[self.operator]
         return int(arrays * 8 * float(n) ** self.dim)
 
     def _coefficient(self, X, shape):
@@ -230,8 +239,10 @@ class LaplaceBox(Problem):
         return {"bc": self.bc, "top_value": 1.0, "series_tol": self.tol}
 
     def memory_bytes(self, n: int) -> int:
-        """Peak bytes of ``build(n)`` (f, boundary, exact; the series' temporaries)."""
-        return int(10 * 8 * float(n) ** 2)
+        """Peak bytes of ``build(n)``: f, boundary, exact, the series' index arrays
+        and its blocks of at most 2^20 point-terms (measured 45, 30, 15 arrays at
+        n = 129, 513, 1025)."""
+        return int(8 * (16 * float(n) ** 2 + 6 * float(1 << 20)))
 
     def reference(self) -> object | None:
         return LaplaceBoxSeries(self.tol)

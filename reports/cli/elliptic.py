@@ -29,6 +29,7 @@ import json
 import sys
 
 from problems.elliptic import PROBLEMS
+from problems.elliptic.boxes import PARAMETERS
 from reports.cli.args import add_sweep_options
 from reports.runners.elliptic import (
     RECORD_KEYS,
@@ -42,10 +43,8 @@ from solvers.elliptic.peers import PeerUnavailable
 DEFAULT_OUT = "hydroverify-elliptic"
 DEFAULT_N = 65
 DEFAULT_TOL = {"step": 1e-7, "residual": 1e-8}
-# CLI flag -> (problem field, coefficient kinds it applies to)
-PROBLEM_FLAGS = {"eps": ("eps", ("anisotropic", "rotated")),
-                 "contrast": ("contrast", ("inclusion", "checkerboard")),
-                 "angle": ("angle", ("rotated",))}
+PROBLEM_FLAGS = ("eps", "contrast", "angle")
+"""Problem parameters settable from the command line (``boxes.PARAMETERS``)."""
 # CLI flag -> method option
 METHOD_FLAGS = ("omega", "coarsening", "smoother")
 
@@ -94,14 +93,15 @@ def register(subparsers) -> None:
 def _problem(name, args):
     problem = PROBLEMS.variant(name)  # a catalogue name or a variant such as x@eps=1e-4
     changes = {}
-    for flag, (fld, kinds) in PROBLEM_FLAGS.items():
+    for flag in PROBLEM_FLAGS:
         value = getattr(args, flag, None)
         if value is None:
             continue
+        kinds = PARAMETERS[flag]
         if getattr(problem, "coefficient", "one") not in kinds:
             have = [p for p, q in PROBLEMS.items() if getattr(q, "coefficient", "") in kinds]
             raise ValueError(f"--{flag} applies to {', '.join(have)}; not to {name}")
-        changes[fld] = value
+        changes[flag] = value
     return problem.with_options(**changes) if changes else problem
 
 

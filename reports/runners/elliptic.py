@@ -81,10 +81,13 @@ def memory_estimate(problem, n: int, method: str, options: dict | None = None) -
     options = options or {}
     op = problem.operator
     ref = reference_method(problem.dim, n, problem.bc, op == "one")
+    aniso = getattr(problem, "coefficient", "one") in ("anisotropic", "rotated")
     out = {"problem": problem.memory_bytes(n),
            "solver": budget.memory_bytes(method, problem.dim, n, op,
-                                         options.get("coarsening", "auto")),
-           "reference": budget.memory_bytes(ref, problem.dim, n, op) + 8 * n ** problem.dim}
+                                         options.get("coarsening", "auto"), problem.bc,
+                                         aniso),
+           "reference": budget.memory_bytes(ref, problem.dim, n, op, "auto", problem.bc,
+                                            aniso) + 8 * n ** problem.dim}
     out["total"] = sum(out.values())
     return out
 

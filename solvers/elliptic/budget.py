@@ -11,7 +11,8 @@ per_decade(method, problem, omega=None) -> float
     ``kappa = cot^2(pi h/2)``, and ``MULTIGRID_FACTOR`` per cycle for the
     multigrid family. Variable coefficients converge more slowly than the
     model; the stopping rules (``stopping.Monitor``) detect it.
-memory_bytes(method, dim, n, operator="k", coarsening="auto") -> int
+memory_bytes(method, dim, n, operator="k", coarsening="auto", bc="dirichlet",
+             anisotropic=False) -> int
     Peak bytes a solve allocates besides the problem's own arrays (``n``
     points per side; ``operator``: ``"one"`` (k = 1), ``"k"`` (isotropic or
     per-axis k) or ``"stencil"`` (a general 3^dim-point operator)).
@@ -22,7 +23,9 @@ available_bytes() -> int | None
 The memory model counts full-grid float64 arrays (8 bytes per point) per
 method and level; its constants were read off the implementations, and
 ``tests/elliptic/test_budget.py`` checks them against the peak traced
-allocation (tracemalloc) of real solves.
+allocation (tracemalloc) of real solves: never below it, at most 8x above.
+SuperLU's and PyAMG's C/C++ allocations are not traced; their models are
+rough (nnz and fill-in counts).
 """
 
 from __future__ import annotations
@@ -77,52 +80,64 @@ def per_decade(method: str, problem, omega: float | None = None) -> float:
     return _decade(MULTIGRID_FACTOR)
 
 
-# Full-grid arrays (of the fine grid) a method allocates, by operator kind.
-# Relaxation: iterate (+ Jacobi's second iterate); CG: u, r, z, p, q and
-# temporaries; multigrid level 0: u, r (+ dinv for Jacobi smoothing) and the
-# coarse levels (1/3 in 2-d, 1/7 in 3-d of level 0 with full coarsening).
-_FINE_ARRAYS = {"jacobi": 3, "gauss-seidel": 2, "red-black": 2, "sor": 2, "cg": 8,
+# Full-grid float64 arrays (of the fine grid) a method allocates at its peak,
+# read off the implementations and checked against tracemalloc peaks
+# (tests/elliptic/test_budget.py): iterates, residual and operator temporaries
+# of the bookkeeping (prepare/finish, residual_floor); CG's u, r, z, p, q.
+_FINE_ARRAYS = {"jacobi": 6, "gauss-seidel": 5, "red-black": 5, "sor": 5, "cg": 9,
                 "dst": 6, "fft": 6}
-_GALERKIN_PER_POINT = {2: 4 + 9, 3: 8 + 27}  # P weights + coarse stencil entries
+_PCG_EXTRA = 7  # mg-cg: r, z, p, q, the smoothed iterate and residual, a temporary
+
+
+def _geometric(dim: int, n: int, bc: str, operator: str, coarsening: str) -> bool:
+    if coarsening == "geometric":
+        return True
+    if coarsening != "auto" or operator != "one":
+        return False
+    from .multigrid.levels import coarsening_sizes
+
+    try:
+        coarsening_sizes(n, dim, bc)
+    except ValueError:
+        return False
+    return True
 
 
 def memory_bytes(method: str, dim: int, n: int, operator: str = "k",
-                 coarsening: str = "auto") -> int:
-    """Peak extra bytes of one solve (module notes)."""
+                 coarsening: str = "auto", bc: str = "dirichlet",
+                 anisotropic: bool = False) -> int:
+    """Peak extra bytes of one solve (module notes).
+
+    ``anisotropic`` (grid-aligned or rotated ``K``) assumes the worst case of
+    semicoarsening, coarse levels as large as the fine grid in all.
+    """
     points = float(n) ** dim
     word = 8.0
+    faces = dim if operator == "k" else 0  # face coefficients, cached on the problem
     if method in _FINE_ARRAYS:
-        arrays = _FINE_ARRAYS[method] + (dim if operator == "k" else 0)
-        if operator == "stencil" and method == "cg":
-            arrays += 1
+        arrays = _FINE_ARRAYS[method] + faces + (1 if operator == "stencil" else 0)
         return int(arrays * points * word)
     if method == "direct" or method.startswith("pyamg"):
         # sparse matrix (nnz ~ 3^dim or 2 dim + 1 per row, CSR: 12 bytes per entry)
         nnz = (3 ** dim if operator == "stencil" else 2 * dim + 1) * points
         if method == "direct":
-            # SuperLU fill-in of a nested-dissection-like ordering: ~ N log2 N in
-            # 2-d, ~ N^(4/3) in 3-d entries (measured ~30 and ~3 entries/unknown
-            # at 257^2 and 17^3); 16 bytes per factor entry (value + index).
+            # SuperLU fill-in: ~ N log2 N entries in 2-d, ~ N^(4/3) in 3-d (about 30
+            # and 3 per unknown at 257^2 and 17^3); 16 bytes per factor entry.
             fill = (30.0 * points * max(math.log2(points) / 16.0, 1.0) if dim == 2
                     else 3.0 * points ** (4.0 / 3.0))
             return int(nnz * 12 + fill * 16 + 6 * points * word)
         # PyAMG: matrix, hierarchy (~2x the matrix), vectors
         return int(3 * nnz * 12 + 10 * points * word)
-    # multigrid family
-    coarse_fraction = 1.0 / 3.0 if dim == 2 else 1.0 / 7.0
-    level0 = 3 + (dim if operator == "k" else 0) + (3 ** dim if operator == "stencil" else 0)
-    if method == "mg-cg":
-        level0 += 6
-    galerkin = coarsening != "geometric" or operator != "one"
-    if galerkin:
-        # level-0 P weights, its compact stencil during set-up, coarse stencils
-        setup = (2 ** dim + 2 * dim + 1) + _GALERKIN_PER_POINT[dim] * coarse_fraction * 3
-        # semicoarsening can keep up to twice the points of full coarsening
-        coarse = coarse_fraction * 2 * (3 + 3 ** dim + 2 ** dim)
-        arrays = level0 + setup + coarse
-    else:
-        arrays = level0 + coarse_fraction * (3 + dim)
-    return int(arrays * points * word)
+    extra = _PCG_EXTRA if method == "mg-cg" else 0
+    if _geometric(dim, n, bc, operator, coarsening):
+        coarse = (3 + faces) / (2 ** dim - 1)  # u, f, r (and k) on all coarse levels
+        return int((3 + 4 + faces + coarse + extra) * points * word)
+    # Galerkin: level 0 u, r, temporaries, P weights, the compact stencil of the
+    # set-up; coarse levels with 3^dim stencil entries, u, f, r and P weights.
+    fraction = 1.0 if anisotropic else 1.0 / (2 ** dim - 1)
+    setup = 2 ** dim + (2 * dim + 1 if operator != "stencil" else 0)
+    coarse = fraction * (3 ** dim + 3 + 2 ** dim)
+    return int((3 + 4 + faces + setup + coarse + extra + 2) * points * word)
 
 
 def available_bytes() -> int | None:

@@ -19,12 +19,21 @@ from solvers.elliptic import (
     solve,
 )
 from solvers.elliptic import methods as registry
+from solvers.elliptic import peers
 from solvers.elliptic.common import COMMON_OPTIONS
+from solvers.elliptic.methods import PEERS
 
 ITER = sorted(ITERATIVE)
 
 # One value per method-specific option that the method accepts on the test grids.
-SPECIFIC = {"omega": 1.5, "cycle": "W", "pre": 1, "post": 1, "fmg": False, "workers": 1}
+SPECIFIC = {"omega": 1.5, "cycle": "W", "pre": 1, "post": 1, "fmg": False, "workers": 1,
+            "coarsening": "galerkin", "smoother": "jacobi", "accel": "none"}
+
+
+def _usable(method):
+    """Skip a peer method where its library is not installed."""
+    if method in PEERS and not peers.available():
+        pytest.skip(f"{method}: {peers.MISSING}")
 
 
 def _grid(method):
@@ -59,6 +68,7 @@ def test_unknown_package_attribute():
 
 @pytest.mark.parametrize("method", ITER)
 def test_tol_is_the_residual_rules_rtol(method):
+    _usable(method)
     p = laplace_box(17)
     a = solve(p, method, tol=1e-8)
     b = solve(p, method, rtol=1e-8)
@@ -69,6 +79,7 @@ def test_tol_is_the_residual_rules_rtol(method):
 
 @pytest.mark.parametrize("method", ITER)
 def test_tol_is_the_step_rules_atol(method):
+    _usable(method)
     p = laplace_box(17)
     a = solve(p, method, stop="step", tol=1e-6)
     b = solve(p, method, stop="step", atol=1e-6)
@@ -107,6 +118,7 @@ def test_ambiguous_tolerances_refused(method, kw):
 
 @pytest.mark.parametrize("method", sorted(METHODS))
 def test_every_method_accepts_the_common_options(method):
+    _usable(method)
     p = _grid(method)
     x0 = np.zeros(p.f.shape)
     common = dict(atol=1e-12, rtol=1e-9, stop="residual", maxiter=20_000, x0=x0,
@@ -145,6 +157,7 @@ def test_method_options_match_the_signatures(method):
 
 @pytest.mark.parametrize("method", sorted(METHODS))
 def test_declared_options_are_accepted_and_others_refused(method):
+    _usable(method)
     p = _grid(method)
     for name in METHOD_OPTIONS[method]:
         kw = {name: SPECIFIC[name]}

@@ -27,9 +27,11 @@ def test_json_output(capsys):
     recs = [json.loads(line) for line in lines]
     for rec in recs:
         assert tuple(rec) == RECORD_KEYS
-        assert rec["converged"] is True
-        assert rec["true_error_max"] < 1e-8
-        assert rec["continuum_error_max"] == pytest.approx(3.2e-3, rel=0.05)
+        assert rec["converged"] is True and rec["status"] == "ok"
+        assert rec["true_error_max"] < 1e-8 and rec["reference"] == "direct"
+        # u = sin(pi x) sin(pi y) e^(x + y/2) at n = 17 (measured 5.9e-3)
+        assert rec["continuum_error_max"] == pytest.approx(5.9e-3, rel=0.05)
+    assert recs[0]["factor"] < 1.0 and recs[1]["factor"] is None
     assert recs[1]["true_error_max"] == 0.0
 
 
@@ -74,12 +76,45 @@ def test_convergence_is_the_converge_study(tmp_path, capsys):
       "--rtol", "1e-3"], "the step rule takes atol"),
     (["elliptic", "laplace-box", "--n", "9", "--method", "cg", "--omega", "1.5"],
      "--omega applies to"),
+    (["elliptic", "laplace-box", "--n", "9", "--method", "sor", "--omega", "2.5"],
+     "omega must lie in"),
+    (["elliptic", "laplace-box", "--n", "9", "--method", "sor", "--omega", "0"],
+     "omega must lie in"),
+    (["elliptic", "laplace-box", "--n", "9", "--rtol=-1e-8"], "rtol must be a positive"),
+    (["elliptic", "laplace-box", "--n", "9", "--atol", "nan"], "atol must be a positive"),
+    (["elliptic", "laplace-box", "--n", "9", "--maxiter", "-1"], "maxiter must be"),
+    (["elliptic", "laplace-box", "--n", "9", "--stop", "iterations"], "needs maxiter"),
+    (["elliptic", "laplace-box", "--n", "9", "--method", "multigrid", "--coarsening",
+      "algebraic"], "unknown coarsening"),
+    (["elliptic", "laplace-box", "--n", "9", "--method", "multigrid", "--smoother",
+      "ilu"], "unknown smoother"),
+    (["elliptic", "laplace-box", "--n", "9", "--method", "multigrid,cg", "--smoother",
+      "gs"], "--smoother applies to"),
+    (["elliptic", "laplace-box", "--n", "100", "--method", "multigrid", "--coarsening",
+      "geometric"], "does not coarsen"),
+    (["elliptic", "anisotropic", "--n", "9", "--eps", "0"], "eps"),
+    (["elliptic", "anisotropic", "--n", "9", "--eps=-1e-3"], "eps"),
+    (["elliptic", "anisotropic", "--n", "9", "--eps", "inf"], "eps"),
+    (["elliptic", "high-contrast", "--n", "9", "--contrast", "nan"], "contrast"),
+    (["elliptic", "high-contrast", "--n", "9", "--contrast", "-5"], "contrast"),
+    (["elliptic", "poisson-2d", "--n", "9", "--eps", "1e-3"], "--eps applies to"),
+    (["elliptic", "anisotropic@eps=0", "--n", "9"], "eps"),
+    (["elliptic", "anisotropic@foo=1", "--n", "9"], "bad variant"),
+    (["elliptic", "rotated-anisotropic", "--n", "9", "--method", "jacobi"], "cannot solve"),
+    (["elliptic", "periodic-2d-trig", "--n", "8", "--method", "mg-cg"], None),
+    (["elliptic", "poisson-2d", "--n", "200001", "--method", "multigrid"],
+     "this machine has"),
+    (["elliptic", "poisson-3d", "--n", "3000", "--method", "cg"], "this machine has"),
     (["elliptic", "high-contrast", "--convergence"], "no exact continuous solution"),
 ])
 def test_bad_input_is_one_line_and_exit_2(argv, match, capsys):
+    if match is None:  # a valid call, for contrast: it runs
+        assert main(argv) == 0
+        return
     assert main(argv) == 2
-    err = capsys.readouterr().err
-    assert match in err and err.count("\n") == 1
+    captured = capsys.readouterr()
+    assert match in captured.err and captured.err.count("\n") == 1
+    assert captured.out == ""  # said before any work: no row on stdout
 
 
 def test_mean_removal_is_said(capsys):
@@ -88,11 +123,53 @@ def test_mean_removal_is_said(capsys):
     assert "fft: the source had mean 1; it was removed" in out
 
 
-def test_refused_method_is_reported_and_others_run(capsys):
-    """n = 100 does not coarsen (99 = 3^2 * 11): multigrid refuses, dst runs."""
-    rc = main(["elliptic", "laplace-box", "--n", "100", "--method", "multigrid,dst", "--json"])
+def test_n100_box_multigrid_runs_and_is_exact(capsys):
+    """n = 100 (99 intervals): multigrid and mg-cg solve it (Galerkin coarsening)."""
+    rc = main(["elliptic", "laplace-box", "--n", "100", "--method", "multigrid,mg-cg,dst",
+               "--rtol", "1e-12", "--json"])
+    by = {r["method"]: r for r in map(json.loads, capsys.readouterr().out.splitlines())}
+    assert rc == 0
+    for m in ("multigrid", "mg-cg"):
+        assert by[m]["converged"] and by[m]["true_error_max"] < 1e-10
+        assert 0 < by[m]["factor"] <= 0.1
+
+
+def test_stagnation_is_status_1_and_says_why(capsys):
+    """rtol below the round-off floor of a 1e8 jump: stagnated, exit status 1."""
+    rc = main(["elliptic", "high-contrast@contrast=1e8", "--n", "33", "--method",
+               "multigrid", "--rtol", "1e-12", "--json"])
+    rec = json.loads(capsys.readouterr().out)
+    assert rc == 1 and rec["status"] == "stagnated (round-off floor)"
+    assert "round-off floor" in rec["stop_reason"] and rec["factor"] < 0.2
+
+
+def test_maxiter_zero_is_the_initial_guess(capsys):
+    rc = main(["elliptic", "laplace-box", "--n", "17", "--method", "cg,multigrid",
+               "--maxiter", "0", "--json"])
     recs = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
-    by = {r["method"]: r for r in recs}
-    assert rc == 1 and by["multigrid"]["stop_reason"].startswith("refused:")
-    assert by["multigrid"]["wall_seconds"] is None
-    assert by["dst"]["converged"] is True and by["dst"]["true_error_max"] < 1e-12
+    assert rc == 1
+    for rec in recs:
+        assert rec["iterations"] == 0 and rec["status"] == "maxiter"
+        assert rec["relative_residual"] == pytest.approx(1.0)
+
+
+def test_missing_peer_is_skipped_with_a_message(capsys, monkeypatch):
+    from solvers.elliptic import peers
+
+    monkeypatch.setattr(peers, "available", lambda: False)
+    rc = main(["elliptic", "poisson-2d", "--n", "17", "--method", "pyamg-rs,cg", "--json"])
+    captured = capsys.readouterr()
+    recs = {r["method"]: r for r in map(json.loads, captured.out.splitlines())}
+    assert rc == 0 and "pyamg-rs: skipped: PyAMG is not installed" in captured.err
+    assert recs["pyamg-rs"]["status"].startswith("skipped") and recs["cg"]["converged"]
+
+
+def test_peers_run_when_installed(capsys):
+    from solvers.elliptic import peers
+
+    if not peers.available():
+        pytest.skip(peers.MISSING)
+    rc = main(["elliptic", "high-contrast", "--n", "33", "--method", "pyamg-rs,pyamg-sa",
+               "--rtol", "1e-6", "--json"])
+    recs = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
+    assert rc == 0 and all(r["converged"] and r["true_error_max"] < 1e-6 for r in recs)

@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 from solvers.elliptic import solve
 from solvers.elliptic.direct import direct
 from solvers.elliptic.grid import GridProblem
+from solvers.elliptic.methods import check_call
 from solvers.elliptic.multigrid import fmg_solve, solve_mg_cg, solve_multigrid
 
 
@@ -200,15 +201,14 @@ def inclusion_problem(n, contrast):
     return GridProblem(f=np.ones((n, n)), h=h, boundary=np.zeros((n, n)), k=k)
 
 
-def test_high_contrast_limitation_measured():
-    """k jumping by 1e6: rediscretised multigrid slows to a factor ~0.92 per
-    V-cycle (the documented limitation); mg-cg still converges quickly."""
+def test_high_contrast_mg_cg_and_multigrid():
+    """k jumping by 1e6: the default (Galerkin) hierarchy keeps its factor (the
+    rediscretised one is measured in test_galerkin); mg-cg needs no more
+    iterations than multigrid cycles and matches SuperLU."""
     p = inclusion_problem(129, 1e6)
-    r = solve_multigrid(p, stop="iterations", maxiter=30)
-    fac = float((r.residual_history[-1] / r.residual_history[5]) ** (1 / 25))
-    assert 0.5 < fac < 1.0, fac  # converges, but far from the k = 1 rate
-    c = solve_mg_cg(p, tol=1e-10, maxiter=100)
-    assert c.converged and c.iterations <= 60, c.iterations  # measured 40
+    m = solve_multigrid(p, tol=1e-6, maxiter=100)
+    c = solve_mg_cg(p, tol=1e-6, maxiter=100)
+    assert m.converged and c.converged and c.iterations <= m.iterations <= 8
     ref = direct(p).u
     assert np.abs(c.u - ref).max() <= 1e-7 * np.abs(ref).max()
 
@@ -262,14 +262,23 @@ def test_periodic_mean_handling():
 @pytest.mark.parametrize("n,bc", [(100, "dirichlet"), (70, "dirichlet"),
                                   (63, "periodic"),
                                   (100, "neumann")])
-def test_sizes_that_do_not_coarsen_are_refused(n, bc):
+def test_geometric_coarsening_refuses_uneven_sizes_auto_solves_them(n, bc):
     zeros = np.zeros((n, n))
     boundary = zeros if bc == "dirichlet" else None
-    p = GridProblem(f=zeros, h=1 / n, bc=bc, boundary=boundary)
+    f = np.random.default_rng(n).standard_normal((n, n))
+    p = GridProblem(f=f, h=1 / n, bc=bc, boundary=boundary)
+    if p.singular:
+        w = p.weights()
+        p = GridProblem(f=f - np.sum(w * f) / np.sum(w), h=1 / n, bc=bc)
     with pytest.raises(ValueError, match=r"Allowed sizes are n = c \* 2\^k"):
-        solve_multigrid(p, tol=1e-8)
+        solve_multigrid(p, tol=1e-8, coarsening="geometric")
     with pytest.raises(ValueError, match="does not coarsen"):
-        solve_mg_cg(p, tol=1e-8)
+        solve_mg_cg(p, tol=1e-8, coarsening="geometric")
+    ref = direct(p).u
+    for solver in (solve_multigrid, solve_mg_cg):
+        r = solver(p, tol=1e-12)
+        assert r.converged and r.info["coarsening"] == "semi"
+        assert np.abs(r.u - ref).max() <= 1e-9 * np.abs(ref).max()
 
 
 def test_single_level_grid_is_solved_directly():
@@ -297,7 +306,7 @@ def test_uneven_but_allowed_sizes_work():
 @pytest.mark.parametrize("kwargs", [
     dict(cycle="X"), dict(pre=-1), dict(pre=0, post=0), dict(pre=1.5), dict(post=True),
     dict(omega=1.2), dict(fmg=True, x0=np.zeros((33, 33))), dict(stop="nope"),
-    dict(parallel="yes"),
+    dict(parallel="yes"), dict(coarsening="algebraic"), dict(smoother="ilu"),
     dict(tol=-1.0)])
 def test_bad_multigrid_options(kwargs):
     p = exp_problem(33)
@@ -307,10 +316,13 @@ def test_bad_multigrid_options(kwargs):
     if "omega" not in kwargs:  # the function itself checks the values too
         with pytest.raises(ValueError):
             solve_multigrid(p, **kwargs)
+    with pytest.raises(ValueError):  # and so does the check before any work
+        check_call("multigrid", p, **kwargs)
 
 
-@pytest.mark.parametrize("kwargs", [dict(pre=2, post=1), dict(cycle="W"),
-                                    dict(pre=0, post=0)])
+@pytest.mark.parametrize("kwargs", [dict(pre=2, post=1), dict(cycle="F"), dict(cycle="FMG"),
+                                    dict(pre=0, post=0), dict(coarsening="none"),
+                                    dict(smoother="sor")])
 def test_bad_mg_cg_options(kwargs):
     with pytest.raises(ValueError):
         solve(exp_problem(33), "mg-cg", tol=1e-8, **kwargs)

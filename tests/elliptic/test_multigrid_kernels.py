@@ -190,3 +190,39 @@ def test_vcycle_preconditioner_is_symmetric_and_definite(dim, bc, n, kind):
     if bc != "dirichlet":
         z1 -= np.sum(w * z1) / np.sum(w)
     assert np.sum(w * z1 * r1) < 0
+
+
+GALERKIN_CASES = [(2, "dirichlet", 20, "iso"), (2, "dirichlet", 19, "aniso"),
+                  (2, "neumann", 18, "iso"), (2, "periodic", 17, "iso"),
+                  (2, "periodic", 16, None), (3, "dirichlet", 10, "iso"),
+                  (3, "neumann", 9, "aniso"), (3, "periodic", 9, "iso")]
+
+
+@pytest.mark.parametrize("smoother", ["gs", "jacobi"])
+@pytest.mark.parametrize("path,cycle_kind", [("galerkin", "V"), ("semi", "V"),
+                                             ("semi", "W")])
+@pytest.mark.parametrize("dim,bc,n,kind", GALERKIN_CASES)
+def test_galerkin_preconditioner_is_symmetric_and_definite(dim, bc, n, kind, path,
+                                                           cycle_kind, smoother):
+    """mg-cg's preconditioner on the Galerkin hierarchies (any size, odd periodic
+    seams included): post-smoothing the exact adjoint of the pre-smoothing,
+    restriction the transpose of prolongation (with the Neumann cell weights)."""
+    rng = np.random.default_rng(11)
+    p = random_problem(rng, dim, bc, n, kind)
+    w = p.weights()
+    prec = VCyclePreconditioner(p, 2, 2, False, path, smoother, cycle_kind)
+    assert len(prec.levels) > 1
+
+    def rand_rhs():
+        r = rng.standard_normal(p.f.shape) * (w > 0)
+        if bc != "dirichlet":
+            r -= np.sum(w * r) / np.sum(w)
+        return r
+
+    r1, r2 = rand_rhs(), rand_rhs()
+    z1, z2 = prec(r1).copy(), prec(r2).copy()
+    a, b = np.sum(w * z1 * r2), np.sum(w * r1 * z2)
+    assert a == pytest.approx(b, rel=1e-10)
+    if bc != "dirichlet":
+        z1 -= np.sum(w * z1) / np.sum(w)
+    assert np.sum(w * z1 * r1) < 0

@@ -4,11 +4,12 @@ import numpy as np
 import pytest
 
 from problems.elliptic import laplace_box
-from solvers.elliptic.methods import ITERATIVE, solve
+from solvers.elliptic import peers
+from solvers.elliptic.methods import ITERATIVE, PEERS, solve
 from solvers.elliptic.operators import residual_norm, source_norm
 from solvers.elliptic.stopping import REASON_MAXITER, make_rule
 
-ITER = sorted(ITERATIVE)
+ITER = sorted(m for m in ITERATIVE if m not in PEERS or peers.available())
 
 
 @pytest.mark.parametrize("method", ITER)

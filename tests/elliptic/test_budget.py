@@ -1,0 +1,63 @@
+"""Memory estimates (before any work) against the measured peak allocation."""
+
+import tracemalloc
+
+import pytest
+
+from problems.elliptic import PROBLEMS
+from reports.runners.elliptic import check_memory, memory_estimate
+from solvers.elliptic import budget, solve
+
+
+def peak_bytes(fn):
+    """Peak bytes allocated through Python/numpy while ``fn()`` runs."""
+    tracemalloc.start()
+    try:
+        fn()
+        return tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+
+
+CASES = [("poisson-2d", 129, "jacobi"), ("poisson-2d", 129, "cg"),
+         ("poisson-2d", 129, "multigrid"), ("poisson-2d", 100, "multigrid"),
+         ("poisson-2d", 129, "mg-cg"), ("high-contrast", 129, "multigrid"),
+         ("high-contrast", 100, "mg-cg"), ("anisotropic", 129, "mg-cg"),
+         ("rotated-anisotropic", 65, "multigrid"), ("poisson-3d", 33, "multigrid"),
+         ("poisson-3d", 30, "mg-cg"), ("poisson-2d", 129, "dst")]
+
+
+@pytest.mark.parametrize("name,n,method", CASES)
+def test_solver_estimate_bounds_the_measured_peak(name, n, method):
+    prob = PROBLEMS[name]
+    grid = prob.build(n)
+    kw = {} if method == "dst" else {"stop": "iterations", "maxiter": 2}
+    solve(grid, method, **kw)  # compile, and cache the face coefficients
+    measured = peak_bytes(lambda: solve(grid, method, **kw))
+    est = budget.memory_bytes(method, prob.dim, n, prob.operator, bc=prob.bc,
+                              anisotropic=prob.coefficient in ("anisotropic", "rotated"))
+    assert measured <= est <= 8 * measured, (measured, est)
+
+
+@pytest.mark.parametrize("name,n", [("poisson-2d", 129), ("high-contrast", 100),
+                                    ("rotated-anisotropic", 65), ("poisson-3d", 33),
+                                    ("laplace-box", 129)])
+def test_problem_estimate_bounds_the_build(name, n):
+    prob = PROBLEMS[name]
+    measured = peak_bytes(lambda: prob.build(n))
+    # the series of the Laplace box evaluates in blocks of a fixed size (48 MiB)
+    assert measured <= prob.memory_bytes(n) <= 8 * measured + 64 * 2 ** 20
+
+
+def test_refusal_names_the_estimate():
+    prob = PROBLEMS["poisson-2d"]
+    est = memory_estimate(prob, 4097, "multigrid")
+    assert est["total"] == est["problem"] + est["solver"] + est["reference"]
+    with pytest.raises(ValueError, match=r"needs about .* GiB .* has 0\.50 GiB available"):
+        check_memory(prob, 4097, "multigrid", available=2 ** 29)
+    assert check_memory(prob, 4097, "multigrid", available=2 ** 40) == est
+
+
+def test_available_memory_is_known_here():
+    avail = budget.available_bytes()
+    assert avail is None or avail > 0
