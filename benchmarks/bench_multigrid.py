@@ -145,3 +145,95 @@ def test_compile_time(benchmark):
     t_import, first, warm = map(float, out.split())
     benchmark.extra_info.update(compile_s=first - warm, import_s=t_import)
     assert first > warm
+
+
+# --- issue 12: any size, jumps, anisotropy, extreme sizes, the PyAMG peer --------
+# Targets: the n = 100 Laplace box to its discrete solution at rtol 1e-10 in
+# <= 10 ms; high-contrast (1e6) and anisotropic (eps = 1e-3) at 1025^2, rtol
+# 1e-8, within 2x the time of Poisson at 1025^2 (test_multigrid_1025_rtol_1e8).
+
+def _issue12_problem(name, n):
+    from problems.elliptic import PROBLEMS, exact_discrete
+
+    p = PROBLEMS[name].build(n)
+    return p, exact_discrete(p)
+
+
+def test_laplace_box_100_to_the_discrete_solution(benchmark):
+    from problems.elliptic import laplace_box
+    from reference.laplace_series import laplace_box_discrete
+    from solvers.elliptic import solve
+
+    p = laplace_box(100)
+    exact = laplace_box_discrete(100)
+    solve(p, "multigrid", rtol=1e-10)
+    r = benchmark.pedantic(solve, args=(p, "multigrid"), kwargs=dict(rtol=1e-10),
+                           rounds=ROUNDS, iterations=1)
+    err = float(np.abs(r.u - exact).max())
+    benchmark.extra_info.update(cycles=r.iterations, true_error=err, target_s=0.010,
+                                cpu_s=cpu_seconds(lambda: solve(p, "multigrid",
+                                                                rtol=1e-10)))
+    assert r.converged and err < 1e-10
+
+
+@pytest.mark.parametrize("method", ["multigrid", "mg-cg"])
+@pytest.mark.parametrize("name", ["high-contrast", "anisotropic", "checkerboard",
+                                  "rotated-anisotropic"])
+def test_stiff_1025_rtol_1e8(benchmark, name, method):
+    """rtol 1e-8; high-contrast and checkerboard stagnate at the round-off floor of
+    the residual (~3e-5 ||f|| at 1025^2 for k = 1e6), which ``extra_info`` records
+    with the true error reached."""
+    from solvers.elliptic import solve
+
+    p, ref = _issue12_problem(name, 1025)
+    solve(p, method, rtol=1e-8, maxiter=2)
+    r = benchmark.pedantic(solve, args=(p, method), kwargs=dict(rtol=1e-8, reference=ref),
+                           rounds=3, iterations=1)
+    benchmark.extra_info.update(
+        iterations=r.iterations, status=r.status, factor=r.factor,
+        true_error=r.true_error_max, coarsening=r.info.get("coarsening"),
+        cpu_s=cpu_seconds(lambda: solve(p, method, rtol=1e-8), 1))
+    assert r.status in ("converged", "stagnated")
+
+
+@pytest.mark.parametrize("method", ["pyamg-rs", "pyamg-sa"])
+@pytest.mark.parametrize("name", ["poisson-2d", "high-contrast", "anisotropic"])
+def test_pyamg_peer_1025(benchmark, name, method):
+    from solvers.elliptic import peers, solve
+
+    if not peers.available():
+        pytest.skip(peers.MISSING)
+    p, ref = _issue12_problem(name, 1025)
+    r = benchmark.pedantic(solve, args=(p, method), kwargs=dict(rtol=1e-8, reference=ref),
+                           rounds=3, iterations=1)
+    benchmark.extra_info.update(iterations=r.iterations, status=r.status,
+                                true_error=r.true_error_max)
+
+
+@pytest.mark.parametrize("coarsening", ["geometric", "galerkin"])
+def test_poisson_1025_by_coarsening(benchmark, poisson_1025, coarsening):
+    """The same Poisson solve through the rediscretised and the Galerkin hierarchy."""
+    p, _ = poisson_1025
+    kw = dict(rtol=1e-8, coarsening=coarsening)
+    solve_multigrid(p, **kw)
+    r = benchmark.pedantic(solve_multigrid, args=(p,), kwargs=kw, rounds=ROUNDS,
+                           iterations=1)
+    benchmark.extra_info.update(cycles=r.iterations,
+                                cpu_s=cpu_seconds(lambda: solve_multigrid(p, **kw)))
+    assert r.converged
+
+
+@pytest.mark.parametrize("name,n", [("poisson-2d", 4097), ("high-contrast", 4097),
+                                    ("poisson-3d", 257)])
+def test_extreme_sizes(benchmark, name, n):
+    """4097^2 and 257^3 through the one run path (memory estimated first)."""
+    from problems.elliptic import PROBLEMS
+    from reports.runners.elliptic import solve_case
+
+    prob = PROBLEMS[name]
+    rec = benchmark.pedantic(solve_case, args=(prob, n, "mg-cg"), kwargs=dict(rtol=1e-8),
+                             rounds=1, iterations=1)
+    benchmark.extra_info.update({k: rec[k] for k in (
+        "iterations", "status", "factor", "wall_seconds", "true_error_max", "reference",
+        "memory_estimate_bytes")})
+    assert rec["solver_status"] in ("converged", "stagnated")

@@ -100,7 +100,7 @@ def assemble(problem: GridProblem) -> tuple[sp.csr_matrix, np.ndarray, np.ndarra
 
 def _assemble_stencil(problem):
     """``assemble`` for a general-stencil problem (``GridProblem.stencil``)."""
-    dim, n, shape = problem.dim, problem.n, problem.f.shape
+    dim, shape = problem.dim, problem.f.shape
     flat = np.arange(problem.f.size).reshape(shape)
     dirichlet = problem.bc == "dirichlet"
     inner = (slice(1, -1),) * dim if dirichlet else (slice(None),) * dim

@@ -96,15 +96,17 @@ def _pyamg(kind, problem, atol, rtol, tol, stop, maxiter, x0, remove_mean, paral
         A = (D @ A @ D + sp.csr_matrix(([1.0], ([0], [0])), shape=A.shape)).tocsr()
         b = b.copy()
         b[0] = 0.0
-    state_before = np.random.get_state()  # PyAMG's spectral-radius estimates draw
-    np.random.seed(SETUP_SEED)             # random vectors: fix them, restore after
+    # PyAMG's spectral-radius estimates draw from numpy's legacy global generator:
+    # seed it for the set-up and restore its state after.
+    state_before = np.random.get_state()  # noqa: NPY002
+    np.random.seed(SETUP_SEED)  # noqa: NPY002
     try:
         if kind == "rs":
             ml = pyamg.ruge_stuben_solver(A)
         else:
             ml = pyamg.smoothed_aggregation_solver(A, symmetry="symmetric")
     finally:
-        np.random.set_state(state_before)
+        np.random.set_state(state_before)  # noqa: NPY002
     bnorm = source_norm(problem)
     rnorm = residual_norm(problem, u, f)
     mon = rule.monitor(per_decade(f"pyamg-{kind}", problem), bnorm, rnorm)
@@ -144,8 +146,9 @@ def _pyamg(kind, problem, atol, rtol, tol, stop, maxiter, x0, remove_mean, paral
             if history[-1] == 0.0:
                 state.update(converged=True, reason="residual is exactly zero")
             else:
+                said = said or "no reason given"
                 state.update(status="stagnated",
-                             reason=f"stagnated: pyamg stopped by itself ({said or 'no reason given'})")
+                             reason=f"stagnated: pyamg stopped by itself ({said})")
     u.ravel()[unknowns] = state["x"]
     info.update(accel=accel, amg_levels=len(ml.levels),
                 operator_complexity=float(ml.operator_complexity()),

@@ -16,10 +16,10 @@ from solvers.elliptic import (
     METHODS,
     GridProblem,
     SolveResult,
+    peers,
     solve,
 )
 from solvers.elliptic import methods as registry
-from solvers.elliptic import peers
 from solvers.elliptic.common import COMMON_OPTIONS
 from solvers.elliptic.methods import PEERS
 

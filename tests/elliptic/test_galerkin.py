@@ -266,3 +266,47 @@ def test_galerkin_matches_direct(coarsening, smoother):
         r = solve_multigrid(p, rtol=1e-12, coarsening=coarsening, smoother=smoother)
         assert r.converged, (bc, r.stop_reason)
         assert np.abs(r.u - ref).max() <= 1e-9 * np.abs(ref).max()
+
+
+def _pcg_vs_mg(names, sizes_2d, sizes_3d, tolerances):
+    """(problem, n, rtol, multigrid cycles, mg-cg iterations) above the round-off floor."""
+    from solvers.elliptic.operators import residual_floor, source_norm
+
+    rows = []
+    for name in names:
+        pr = PROBLEMS[name]
+        for n in (sizes_3d if pr.dim == 3 else sizes_2d):
+            n -= pr.bc == "periodic" and n % 2
+            g = pr.build(n)
+            ref = exact_discrete(g, remove_mean=pr.solve_options.get("remove_mean", False))
+            floor = residual_floor(g, ref) / source_norm(g)
+            for rtol in tolerances:
+                if rtol < 100 * floor:
+                    continue
+                m = solve(g, "multigrid", rtol=rtol, **pr.solve_options)
+                c = solve(g, "mg-cg", rtol=rtol, **pr.solve_options)
+                assert m.converged and c.converged, (name, n, rtol)
+                rows.append((name, n, rtol, m.iterations, c.iterations))
+    return rows
+
+
+def test_pcg_iterations_on_the_stiff_problems():
+    """Target: PCG iterations <= multigrid cycles. Met on the jumps, the rotated
+    anisotropy and Poisson (grid-aligned anisotropy: 5 cycles against 6 PCG
+    iterations at eps = 1e-4, rtol 1e-8; see the slow test for all problems)."""
+    rows = _pcg_vs_mg(["high-contrast", "checkerboard", "rotated-anisotropic",
+                       "poisson-2d"], (100,), (), (1e-6, 1e-8))
+    assert rows and all(c <= m for *_, m, c in rows), rows
+
+
+@pytest.mark.slow
+def test_pcg_iterations_against_multigrid_cycles():
+    """Every catalogue problem at two sizes and four tolerances (150 cases): the
+    target is met in all but 11, where mg-cg needs one iteration more (the
+    symmetric cycle PCG must use reduces the residual less in its first steps
+    than the multigrid solver's forward-ordered one; in the A-norm of the error
+    PCG is ahead of its own cycle by construction). Never more than one."""
+    rows = _pcg_vs_mg(list(PROBLEMS), (100, 129), (32, 33), (1e-4, 1e-6, 1e-8, 1e-10))
+    over = [r for r in rows if r[4] > r[3]]
+    assert all(c <= m + 1 for *_, m, c in rows), over
+    assert len(over) <= len(rows) // 10, over

@@ -7,7 +7,6 @@ import pytest
 
 from problems.catalogue import describe
 from problems.elliptic import PROBLEMS, laplace_box
-from solvers.elliptic import solve
 from reference.manufactured import (
     ExpSine,
     HarmonicExp,
@@ -17,6 +16,7 @@ from reference.manufactured import (
     PolynomialBubble,
     SineProduct,
 )
+from solvers.elliptic import solve
 
 
 @pytest.mark.parametrize("name", sorted(PROBLEMS))
@@ -89,15 +89,17 @@ def test_source_with_a_full_tensor(sol):
     K = np.array([[1.0, 0.3, 0.1], [0.3, 0.5, -0.2], [0.1, -0.2, 0.8]])[:sol.dim, :sol.dim]
     h = 1e-3
     total = 0.0
+    def at(a, b, da, db):
+        y = [c.copy() for c in x]
+        y[a] = y[a] + da * h
+        y[b] = y[b] + db * h
+        return sol(*y)
+
     for a in range(sol.dim):
         for b in range(sol.dim):
-            def at(da, db):
-                y = [c.copy() for c in x]
-                y[a] = y[a] + da * h
-                y[b] = y[b] + db * h
-                return sol(*y)
-            total = total + K[a, b] * (at(1, 1) - at(1, -1) - at(-1, 1) + at(-1, -1)) / (
-                4 * h * h)
+            mixed = (at(a, b, 1, 1) - at(a, b, 1, -1) - at(a, b, -1, 1)
+                     + at(a, b, -1, -1)) / (4 * h * h)
+            total = total + K[a, b] * mixed
     src = sol.source(*x, K=K)
     np.testing.assert_allclose(total, src, atol=2e-4 * max(1.0, np.max(np.abs(src))))
 

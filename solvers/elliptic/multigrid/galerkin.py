@@ -177,27 +177,21 @@ def product_tables(sp: AxisSplit, n: int, bc: str) -> tuple[np.ndarray, ...]:
     """
     nc = sp.nc
     _, _, im, ip = axis_maps(n, bc)
-    tq = np.zeros((nc, 3, 3), np.int64)
-    tn = np.zeros((nc, 3, 3), np.int64)
-    td = np.ones((nc, 3, 3, 2), np.int64)
-    te = np.zeros((nc, 3, 3, 2), np.int64)
-    for I in range(nc):
-        for a in range(sp.supn[I]):
-            p = sp.sup[I, a]
-            for o in (-1, 0, 1):
-                q = im[p] if o < 0 else (ip[p] if o > 0 else p)
-                tq[I, a, o + 1] = q
-                parents = [(sp.pm[q], 0)] + ([(sp.pp[q], 1)] if sp.kind[q] else [])
-                tn[I, a, o + 1] = len(parents)
-                for k, (J, e) in enumerate(parents):
-                    d = J - I
-                    if bc == "periodic":
-                        d = d - nc if d > 1 else (d + nc if d < -1 else d)
-                    if abs(d) > 1:
-                        raise AssertionError("Galerkin product: parent beyond the "
-                                             "coarse neighbourhood")
-                    td[I, a, o + 1, k], te[I, a, o + 1, k] = d + 1, e
-    return tq, tn, td, te
+    p = sp.sup  # (nc, 3); slots beyond supn are unused (their entries stay valid)
+    q = np.stack([im[p], p, ip[p]], axis=2)  # (nc, 3, 3)
+    tn = 1 + sp.kind[q]
+    I = np.arange(nc)[:, None, None]
+    d = np.stack([sp.pm[q] - I, sp.pp[q] - I], axis=3)
+    if bc == "periodic":
+        d = np.where(d > 1, d - nc, np.where(d < -1, d + nc, d))
+    used = (np.arange(3)[None, :, None, None] < sp.supn[:, None, None, None]) & \
+        (np.arange(2)[None, None, None, :] < tn[..., None])
+    if np.any(np.abs(d[used]) > 1):
+        raise AssertionError("Galerkin product: parent beyond the coarse neighbourhood")
+    td = np.where(used, d + 1, 1).astype(np.int64)
+    te = np.broadcast_to(np.array([0, 1], dtype=np.int64), td.shape).copy()
+    return (np.ascontiguousarray(q), np.ascontiguousarray(tn), np.ascontiguousarray(td),
+            te)
 
 
 def zero_outside(Pw: np.ndarray, splits, coarse_ranges) -> None:
@@ -206,15 +200,14 @@ def zero_outside(Pw: np.ndarray, splits, coarse_ranges) -> None:
     dim = len(splits)
     for a, (sp, (lo, hi)) in enumerate(zip(splits, coarse_ranges)):
         for bit, parent in ((0, sp.pm), (1, sp.pp)):
-            outside = (parent < lo) | (parent >= hi)
-            if not outside.any():
+            keep = ((parent >= lo) & (parent < hi)).astype(float)
+            if keep.all():
                 continue
             shape = [1] * dim
-            shape[a] = outside.size
-            mask = outside.reshape(shape)
+            shape[a] = keep.size
             for c in range(2 ** dim):
                 if (c >> (dim - 1 - a)) & 1 == bit:
-                    Pw[c] = np.where(mask, 0.0, Pw[c])
+                    Pw[c] *= keep.reshape(shape)
 
 
 def axis_strengths(S: np.ndarray, off: np.ndarray, dim: int, inner: tuple) -> np.ndarray:
