@@ -15,16 +15,20 @@ Layout
 grid, operators, stencil
     Problems and results, the discrete operator and residuals, the private
     numba stencil building blocks.
-stopping, common, methods
-    Stopping rules, the bookkeeping every method shares, the registry.
+stopping, common, methods, budget
+    Stopping rules and the honest-stopping monitor, the bookkeeping every
+    method shares, the registry (and ``check_call``, the checks before any
+    work), the expected work and memory of each method.
 relaxation/
     Jacobi, Gauss-Seidel, red-black, SOR.
 krylov
     CG and preconditioned CG.
 multigrid/
-    Geometric multigrid and MG-preconditioned CG.
+    Geometric and black-box (Galerkin) multigrid, MG-preconditioned CG.
 spectral, direct
     Sine/FFT transform solves, sparse direct (SuperLU).
+peers
+    PyAMG (Ruge-Stueben, smoothed aggregation) as optional peers.
 
 The registry (and with it numba and scipy) is imported on first use of
 ``solve`` or ``METHODS``, so ``import solvers.elliptic`` stays light.

@@ -108,7 +108,10 @@ def finish(problem: GridProblem, u: np.ndarray, f: np.ndarray, method: str,
     true residual of ``u`` is appended. Singular solutions are shifted to
     zero weighted mean (in place) and the wall time runs from ``t0``
     (``time.perf_counter``). ``status`` defaults to ``"converged"`` or
-    ``"maxiter"`` from ``converged``.
+    ``"maxiter"`` from ``converged``. Under the residual rule, convergence is
+    confirmed with the independent residual (``operators.residual_norm``);
+    a run whose own residual met the tolerance while the independent one does
+    not (possible only at the round-off floor) is reported ``stagnated``.
     """
     if problem.singular and np.all(np.isfinite(u)):
         u -= weighted_mean(problem, u)
@@ -116,6 +119,14 @@ def finish(problem: GridProblem, u: np.ndarray, f: np.ndarray, method: str,
     hist = np.append(np.asarray(history, dtype=float), residual_norm(problem, u, f))
     if status is None:
         status = "converged" if converged else "maxiter"
+    if converged and monitor is not None and monitor.rule.kind == "residual":
+        # a claim of convergence must hold for the independent residual evaluation
+        # too (a method's own kernels round differently, which matters at the floor)
+        thr = monitor.rule.threshold(monitor.bnorm)
+        if hist[-1] >= thr and hist[-1] > 0.0:
+            converged, status = False, "stagnated"
+            reason = (f"stagnated: {reason} by the method's own residual, but "
+                      f"operators.residual_norm gives {hist[-1]:.3e} >= {thr:.3e}")
     if monitor is not None:
         info.update(maxiter=int(monitor.maxiter), maxiter_default=monitor.maxiter_default,
                     expected_iterations=float(monitor.expected))

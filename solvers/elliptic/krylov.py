@@ -51,7 +51,7 @@ from .operators import (
     weighted_mean,
     zero_boundary,
 )
-from .stopping import CG_PATIENCE, make_rule
+from .stopping import CG_DIVERGENCE_GROWTH, CG_PATIENCE, make_rule
 
 
 def cg(problem: GridProblem, *, atol: float | None = None, rtol: float | None = None,
@@ -143,7 +143,7 @@ def pcg(problem: GridProblem, precondition: Callable[[np.ndarray], np.ndarray] |
     r = project(residual(problem, u, f))
     rnorm = float(np.linalg.norm(r.ravel()))
     mon = rule.monitor(model_work("cg", problem) if per_decade is None else per_decade,
-                       bnorm, rnorm, patience=CG_PATIENCE)
+                       bnorm, rnorm, patience=CG_PATIENCE, growth=CG_DIVERGENCE_GROWTH)
     rule = mon.rule
     z = apply_m(r)
     p = z.copy()

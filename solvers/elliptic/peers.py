@@ -40,7 +40,7 @@ from .common import check_parallel, finish, prepare
 from .direct import assemble
 from .grid import GridProblem, SolveResult
 from .operators import residual_norm, source_norm
-from .stopping import make_rule
+from .stopping import CG_DIVERGENCE_GROWTH, CG_PATIENCE, PATIENCE, make_rule
 
 MISSING = ("PyAMG is not installed (pip install pyamg, or pip install -e '.[peers]')")
 ACCELS = ("cg", "none")
@@ -109,7 +109,10 @@ def _pyamg(kind, problem, atol, rtol, tol, stop, maxiter, x0, remove_mean, paral
         np.random.set_state(state_before)  # noqa: NPY002
     bnorm = source_norm(problem)
     rnorm = residual_norm(problem, u, f)
-    mon = rule.monitor(per_decade(f"pyamg-{kind}", problem), bnorm, rnorm)
+    krylov = accel != "none"
+    mon = rule.monitor(per_decade(f"pyamg-{kind}", problem), bnorm, rnorm,
+                       patience=CG_PATIENCE if krylov else PATIENCE,
+                       growth=CG_DIVERGENCE_GROWTH if krylov else None)
     history = [rnorm]
     state = {"it": 0, "done": False, "converged": False, "status": None, "reason": "",
              "x": u.ravel()[unknowns].copy()}

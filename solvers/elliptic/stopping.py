@@ -55,7 +55,8 @@ A run ends with status
   would need more iterations than ``maxiter`` leaves, so the remaining budget
   is not spent on a run that cannot converge;
 * ``diverged``: the residual is not finite or exceeds ``DIVERGENCE_GROWTH``
-  times ``max(||r_0||, ||f||)``.
+  times ``max(||r_0||, ||f||)`` (``CG_DIVERGENCE_GROWTH`` for the
+  conjugate-gradient family, whose residual may legitimately grow).
 
 Stagnation is not tested under the iteration-count rule (it asks for exactly
 ``maxiter`` iterations); divergence is.
@@ -87,6 +88,11 @@ STAGNATION_REDUCTION = 0.01
 DIVERGENCE_GROWTH = 1e4
 PATIENCE = 0.5
 """Stagnation window in units of the expected iterations per decade."""
+CG_DIVERGENCE_GROWTH = 1e12
+"""CG does not diverge in exact arithmetic (its error falls in the energy norm),
+but its residual may grow by orders of magnitude on stiff problems (1.2e4 x at a
+coefficient jump of 1e8, 100^2): only a growth beyond this (or a non-finite
+residual) counts as divergence there."""
 CG_PATIENCE = 2.0
 """The CG residual is not monotone: on the model problem with a smooth source it
 first grows (6x at 65^2, 18x at 257^2) and falls back below ``||r_0||`` only
@@ -142,7 +148,8 @@ class StoppingRule:
     maxiter: int | None
 
     def monitor(self, per_decade: float, bnorm: float, r0: float,
-                patience: float = PATIENCE) -> Monitor:
+                patience: float = PATIENCE,
+                growth: float | None = None) -> Monitor:
         """Start watching a run (module notes).
 
         Parameters
@@ -155,8 +162,11 @@ class StoppingRule:
             Residual norm of the initial guess.
         patience : float
             The window in units of ``per_decade`` (``CG_PATIENCE`` for CG).
+        growth : float, optional
+            Divergence threshold relative to ``max(r0, bnorm)`` (default
+            ``DIVERGENCE_GROWTH``; ``CG_DIVERGENCE_GROWTH`` for CG).
         """
-        return Monitor(self, per_decade, bnorm, r0, patience)
+        return Monitor(self, per_decade, bnorm, r0, patience, growth)
 
     @property
     def code(self) -> int:
@@ -218,7 +228,7 @@ class Monitor:
     """
 
     def __init__(self, rule: StoppingRule, per_decade: float, bnorm: float, r0: float,
-                 patience: float = PATIENCE):
+                 patience: float = PATIENCE, growth: float | None = None):
         per_decade = max(float(per_decade), 1.0)
         if rule.kind == "residual":
             thr = rule.threshold(bnorm)
@@ -235,7 +245,8 @@ class Monitor:
         self.rule = rule
         self.bnorm = bnorm
         self.window = max(MIN_WINDOW, math.ceil(patience * per_decade))
-        self.div_limit = DIVERGENCE_GROWTH * max(r0, bnorm, 1e-300)
+        self.growth = DIVERGENCE_GROWTH if growth is None else float(growth)
+        self.div_limit = self.growth * max(r0, bnorm, 1e-300)
         self.threshold = thr
         self.watch = int(rule.kind in ("residual", "step"))
         self.ring = np.full(self.window, np.inf)
@@ -284,7 +295,7 @@ class Monitor:
         if code == DIVERGED:
             if not math.isfinite(rnorm):
                 return "diverged: the residual is not finite"
-            return (f"diverged: ||r|| = {rnorm:.3g} exceeds {DIVERGENCE_GROWTH:g} x the "
+            return (f"diverged: ||r|| = {rnorm:.3g} exceeds {self.growth:g} x the "
                     "initial residual")
         w = self.window
         if code == STAGNATED:

@@ -1,18 +1,26 @@
-"""Geometric multigrid: V, W and F cycles, full multigrid, MG-preconditioned CG.
+"""Multigrid: geometric and black-box (Galerkin) hierarchies, V/W/F cycles, full
+multigrid, MG-preconditioned CG.
 
 Modules
 -------
 solver
-    ``solve_multigrid``, ``solve_mg_cg`` and ``fmg_solve`` (exported here).
+    ``solve_multigrid``, ``solve_mg_cg`` and ``fmg_solve`` (exported here); the
+    choice of coarsening.
 cycles
-    V/W/F cycles and full multigrid on a prebuilt hierarchy.
+    V/W/F cycles and full multigrid on a prebuilt hierarchy (either kind).
 levels
-    The level hierarchy: sizes, preallocated arrays, coarse operators, the
-    dense coarsest solve.
+    The geometric hierarchy: sizes, preallocated arrays, rediscretised coarse
+    operators, the dense coarsest solve; the level interface and smoothers.
+hierarchy
+    The Galerkin hierarchy for any grid size: stencil levels, transfers, set-up.
+galerkin
+    C/F splitting, semicoarsening choice and the Galerkin-product tables.
 fmg
-    Cubic interpolation for the full-multigrid step.
+    Cubic interpolation for the geometric full-multigrid step.
 kernels2d, kernels3d
-    Numba smoothing, residual, restriction and prolongation kernels.
+    Numba kernels of the geometric levels (5-/7-point).
+stencil2d, stencil3d
+    Numba kernels of the Galerkin levels (9-/27-point) and of their set-up.
 """
 
 from .solver import fmg_solve, solve_mg_cg, solve_multigrid
