@@ -86,7 +86,7 @@ def per_decade(method: str, problem, omega: float | None = None) -> float:
 # of the bookkeeping (prepare/finish, residual_floor); CG's u, r, z, p, q.
 _FINE_ARRAYS = {"jacobi": 6, "gauss-seidel": 5, "red-black": 5, "sor": 5, "cg": 9,
                 "dst": 6, "fft": 6}
-_PCG_EXTRA = 7  # mg-cg: r, z, p, q, the smoothed iterate and residual, a temporary
+_PCG_EXTRA = 7  # mg-cg: r, z, p, q, the true-residual check, temporaries
 
 
 def _geometric(dim: int, n: int, bc: str, operator: str, coarsening: str) -> bool:

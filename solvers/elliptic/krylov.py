@@ -86,8 +86,7 @@ def pcg(problem: GridProblem, precondition: Callable[[np.ndarray], np.ndarray] |
         *, atol: float | None = None, rtol: float | None = None,
         tol: float | None = None, stop: str = "residual", maxiter: int | None = None,
         x0: np.ndarray | None = None, remove_mean: bool = False,
-        name: str = "pcg", per_decade: float | None = None,
-        smoothing: bool = False) -> SolveResult:
+        name: str = "pcg", per_decade: float | None = None) -> SolveResult:
     """Preconditioned conjugate gradients (see module docstring).
 
     Parameters
@@ -103,12 +102,6 @@ def pcg(problem: GridProblem, precondition: Callable[[np.ndarray], np.ndarray] |
     per_decade : float, optional
         Expected iterations per decade of residual reduction (default: the
         model estimate of plain CG).
-    smoothing : bool
-        Minimal residual smoothing (Zhou & Walker 1994): the returned iterate
-        is ``x_hat_k = x_hat_{k-1} + eta (x_k - x_hat_{k-1})`` with ``eta``
-        minimising ``||r_hat_k||``, so the residual the rule tests is
-        non-increasing and never above the PCG iterate's (two more arrays, no
-        extra operator or preconditioner application).
 
     Returns
     -------
@@ -150,8 +143,6 @@ def pcg(problem: GridProblem, precondition: Callable[[np.ndarray], np.ndarray] |
     rz = dot(r, z)
     history = []
     replaced = 0
-    if smoothing:
-        us, rs = u.copy(), r.copy()
     it, done, converged, reason, status = 0, False, False, "", None
     if rule.kind == "residual":
         done, converged, reason = rule.check(0, rnorm=rnorm, bnorm=bnorm)
@@ -170,30 +161,16 @@ def pcg(problem: GridProblem, precondition: Callable[[np.ndarray], np.ndarray] |
         r -= alpha * q
         project(r)
         it += 1
-        if smoothing:
-            d = r - rs
-            dd = float(d.ravel() @ d.ravel())
-            if dd > 0.0:
-                eta = -float(rs.ravel() @ d.ravel()) / dd
-                rs += eta * d
-                us += eta * (u - us)
-            rnorm = float(np.linalg.norm(rs.ravel()))
-        else:
-            rnorm = float(np.linalg.norm(r.ravel()))
+        rnorm = float(np.linalg.norm(r.ravel()))
         step = abs(alpha) * float(np.max(np.abs(p))) if rule.kind == "step" else None
         done, converged, status, reason = mon.check(it, rnorm, step=step)
         if done and converged and rule.kind == "residual":
             # the recursive residual can fall below what the iterate achieves
             # (round-off): accept only a true residual that meets the rule
-            true_r = project(residual(problem, us if smoothing else u, f))
+            true_r = project(residual(problem, u, f))
             rnorm = float(np.linalg.norm(true_r.ravel()))
             if rnorm >= rule.threshold(bnorm) and rnorm > 0.0:
-                # residual replacement; the monitor judges the rest
-                if smoothing:
-                    rs = true_r
-                    r = project(residual(problem, u, f))
-                else:
-                    r = true_r
+                r = true_r  # residual replacement; the monitor judges the rest
                 replaced += 1
                 done, converged, status, reason = mon.check(it, rnorm, step=step)
         if done:
@@ -205,9 +182,6 @@ def pcg(problem: GridProblem, precondition: Callable[[np.ndarray], np.ndarray] |
         rz = rz_new
     info["preconditioned"] = precondition is not None
     info["residual_replacements"] = replaced
-    info["residual_smoothing"] = bool(smoothing)
-    if smoothing:
-        u = us
     return finish(problem, u, f, name, it, history, converged, reason, t0, info,
                   status=status, monitor=mon)
 

@@ -302,7 +302,8 @@ def test_pcg_iterations_on_the_stiff_problems():
 @pytest.mark.slow
 def test_pcg_iterations_against_multigrid_cycles():
     """Every catalogue problem at two sizes and four tolerances (150 cases): the
-    target is met in all but 11, where mg-cg needs one iteration more (the
+    target is met in all but 13, where mg-cg needs one iteration more (the
+    A-norm-optimal CG step leaves (1 - alpha) r in the residual, and the
     symmetric cycle PCG must use reduces the residual less in its first steps
     than the multigrid solver's forward-ordered one; in the A-norm of the error
     PCG is ahead of its own cycle by construction). Never more than one."""

@@ -20,7 +20,12 @@ solve_mg_cg(problem, *, atol, rtol, tol, stop, maxiter, x0, remove_mean,
     pre-smoothing (reverse order, ``pre == post``), restriction is the
     transpose of prolongation (full weighting is 1/2^dim of it on geometric
     levels), the coarsest solve exact. By default the same V(2,2) cycle as
-    ``multigrid``, so the PCG iterations are at most the multigrid cycles.
+    ``multigrid`` made symmetric. PCG iterations are then at most the
+    multigrid cycles on the stiff problems; on 13 of 150 tested (problem,
+    size, tolerance) cases of the smooth ones they are one more: the
+    A-norm-optimal CG step leaves ``(1 - alpha) r`` in the residual, and the
+    symmetric cycle reduces the residual less in its first steps than the
+    forward-ordered one of ``multigrid``.
 check_options(problem, cycle, pre, post, fmg, coarsening, smoother, x0=None)
     -> (cycle, fmg, pre, post, path)
     Everything that can be refused before any work.
@@ -339,7 +344,7 @@ def solve_mg_cg(problem: GridProblem, *, atol: float | None = None,
     precondition = VCyclePreconditioner(problem, pre, post, parallel, path, smoother, cycle)
     res = pcg(problem, precondition, atol=atol, rtol=rtol, tol=tol, stop=stop,
               maxiter=maxiter, x0=x0, remove_mean=remove_mean, name="mg-cg",
-              per_decade=per_decade("mg-cg", problem), smoothing=True)
+              per_decade=per_decade("mg-cg", problem))
     res.wall_seconds = time.perf_counter() - t0  # include the hierarchy set-up
     res.info.update(preconditioner=f"symmetric {cycle}({pre},{post})", coarsening=path,
                     smoother=smoother, levels=_level_sizes(precondition.levels))
