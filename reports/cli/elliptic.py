@@ -186,7 +186,7 @@ def run(args) -> int:
             print(f"{r['method']:<13}{'skipped':>10}{'-':>8} {'-':>10} {'-':>10} {'-':>7} "
                   f"{'-':>10} {'-':>10}  {r['stop_reason']}")
             continue
-        solver_status = "converged" if r["converged"] else r["status"].split(":")[0]
+        solver_status = r.get("solver_status") or r["status"]
         print(f"{r['method']:<13}{solver_status:>10}{r['iterations']:>8d} "
               f"{r['wall_seconds']:>10.4f} {_fmt(r['residual']):>10} "
               f"{_fmt(r['factor'], '.3f'):>7} {_fmt(r['true_error_max']):>10} "

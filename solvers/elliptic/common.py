@@ -13,6 +13,8 @@ prepare(problem, x0=None, remove_mean=False) -> (u, f, info)
     Fresh iterate (``x0`` or zeros, Dirichlet values imposed), the source to
     solve with (checked for compatibility on singular problems) and an info
     dict recording ``mean_removed`` when a source mean was subtracted.
+floor_check(problem, u, f, rnorm, prev, rule) -> str | None
+    Whether a slow step of the multigrid family has reached the round-off floor.
 finish(problem, u, f, method, iterations, history, converged, reason, t0, info,
        status=None, monitor=None) -> SolveResult
     Normalises singular solutions to zero weighted mean, appends the true
@@ -38,6 +40,9 @@ from .operators import check_compatible, residual_floor, residual_norm, weighted
 FLOOR_MARGIN = 10.0
 """A stagnated residual within this factor of ``operators.residual_floor`` is
 reported as the round-off floor."""
+FLOOR_CHECK_RATIO = 0.5
+"""A multigrid-family iteration that reduces the residual by less than this
+factor checks whether it has reached the round-off floor (:func:`floor_check`)."""
 
 COMMON_OPTIONS = frozenset({"atol", "rtol", "tol", "stop", "maxiter", "x0",
                             "remove_mean", "parallel"})
@@ -96,6 +101,23 @@ def convergence_factor(history: Sequence[float] | np.ndarray) -> float | None:
     if h[-1] <= 0:
         return 0.0
     return float((h[-1] / h[0]) ** (1.0 / (h.size - 1)))
+
+
+def floor_check(problem: GridProblem, u: np.ndarray, f: np.ndarray, rnorm: float,
+                prev: float, rule) -> str | None:
+    """The stop reason of a residual-rule run whose slow last step (``rnorm >=
+    FLOOR_CHECK_RATIO * prev``) ended at the round-off floor, else None.
+
+    Used by the multigrid family, whose steps are slow only there, so that a
+    tolerance below the floor costs one iteration instead of a stagnation
+    window.
+    """
+    if rule.kind != "residual" or not prev > 0.0 or rnorm < FLOOR_CHECK_RATIO * prev:
+        return None
+    if rnorm > FLOOR_MARGIN * residual_floor(problem, u, f):
+        return None
+    return (f"stagnated: the last iteration reduced the residual by less than "
+            f"{1 / FLOOR_CHECK_RATIO:g}x")
 
 
 def finish(problem: GridProblem, u: np.ndarray, f: np.ndarray, method: str,

@@ -42,7 +42,7 @@ from collections.abc import Callable
 import numpy as np
 
 from .budget import per_decade as model_work
-from .common import check_parallel, finish, prepare
+from .common import check_parallel, finish, floor_check, prepare
 from .grid import GridProblem, SolveResult
 from .operators import (
     apply_operator,
@@ -173,6 +173,10 @@ def pcg(problem: GridProblem, precondition: Callable[[np.ndarray], np.ndarray] |
                 r = true_r  # residual replacement; the monitor judges the rest
                 replaced += 1
                 done, converged, status, reason = mon.check(it, rnorm, step=step)
+        if not done and precondition is not None:  # the multigrid family: see common
+            floor = floor_check(problem, u, f, rnorm, history[-1], rule)
+            if floor:
+                done, status, reason = True, "stagnated", floor
         if done:
             break
         z = apply_m(r)

@@ -36,7 +36,7 @@ import warnings
 import numpy as np
 
 from .budget import per_decade
-from .common import check_parallel, finish, prepare
+from .common import check_parallel, finish, floor_check, prepare
 from .direct import assemble
 from .grid import GridProblem, SolveResult
 from .operators import residual_norm, source_norm
@@ -132,6 +132,10 @@ def _pyamg(kind, problem, atol, rtol, tol, stop, maxiter, x0, remove_mean, paral
         step = float(np.max(np.abs(xk - state["x"]))) if rule.kind == "step" else None
         state["x"] = xk.copy()
         done, conv, status, reason = mon.check(state["it"], r, step=step)
+        if not done:
+            floor = floor_check(problem, trial, f, r, history[-2], rule)
+            if floor:
+                done, conv, status, reason = True, False, "stagnated", floor
         if done:
             state.update(done=True, converged=conv, status=status, reason=reason)
             raise _Stop

@@ -70,7 +70,7 @@ import time
 import numpy as np
 
 from ..budget import per_decade
-from ..common import check_parallel, finish, prepare
+from ..common import check_parallel, finish, floor_check, prepare
 from ..grid import GridProblem, SolveResult
 from ..krylov import pcg
 from ..operators import source_norm
@@ -238,6 +238,10 @@ def solve_multigrid(problem: GridProblem, *, atol: float | None = None,
             np.abs(prev, out=prev)
             step = float(prev.max())
         done, converged, status, reason = mon.check(it, rnorm, step=step)
+        if not done:
+            floor = floor_check(problem, top.u, f, rnorm, history[-2], rule)
+            if floor:
+                done, status, reason = True, "stagnated", floor
     info.update(cycle=cycle, pre=pre, post=post, fmg=bool(fmg), coarsening=path,
                 smoother=smoother, levels=_level_sizes(levels))
     return finish(problem, top.u, f, "multigrid", it, history[:-1], converged, reason,
