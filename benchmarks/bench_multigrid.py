@@ -148,8 +148,10 @@ def test_compile_time(benchmark):
 
 
 # --- issue 12: any size, jumps, anisotropy, extreme sizes, the PyAMG peer --------
-# Targets: the n = 100 Laplace box to its discrete solution at rtol 1e-10 in
-# <= 10 ms; high-contrast (1e6) and anisotropic (eps = 1e-3) at 1025^2, rtol
+# Targets: the n = 100 Laplace box to its discrete solution at 1e-10 in
+# <= 10 ms (rtol 1e-11: the lifted boundary data make ||f|| ~ 1e5, so rtol
+# 1e-10 leaves a max error of 1.4e-9); high-contrast (1e6) and anisotropic
+# (eps = 1e-3) at 1025^2, rtol
 # 1e-8, within 2x the time of Poisson at 1025^2 (test_multigrid_1025_rtol_1e8).
 
 def _issue12_problem(name, n):
@@ -166,13 +168,13 @@ def test_laplace_box_100_to_the_discrete_solution(benchmark):
 
     p = laplace_box(100)
     exact = laplace_box_discrete(100)
-    solve(p, "multigrid", rtol=1e-10)
-    r = benchmark.pedantic(solve, args=(p, "multigrid"), kwargs=dict(rtol=1e-10),
+    solve(p, "multigrid", rtol=1e-11)
+    r = benchmark.pedantic(solve, args=(p, "multigrid"), kwargs=dict(rtol=1e-11),
                            rounds=ROUNDS, iterations=1)
     err = float(np.abs(r.u - exact).max())
     benchmark.extra_info.update(cycles=r.iterations, true_error=err, target_s=0.010,
                                 cpu_s=cpu_seconds(lambda: solve(p, "multigrid",
-                                                                rtol=1e-10)))
+                                                                rtol=1e-11)))
     assert r.converged and err < 1e-10
 
 

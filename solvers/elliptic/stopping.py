@@ -88,6 +88,13 @@ STAGNATION_REDUCTION = 0.01
 DIVERGENCE_GROWTH = 1e4
 PATIENCE = 0.5
 """Stagnation window in units of the expected iterations per decade."""
+REACH_FRACTION = 0.1
+"""The out-of-reach projection measures the factor over this fraction of the
+window (at least ``MIN_WINDOW`` iterations): relaxation and multigrid only
+slow down as a run goes on, so a short trailing window never projects too
+pessimistically, and a hopeless run ends well before a full window. The
+conjugate-gradient family, which can speed up (superlinear convergence),
+projects over the whole window."""
 CG_DIVERGENCE_GROWTH = 1e12
 """CG does not diverge in exact arithmetic (its error falls in the energy norm),
 but its residual may grow by orders of magnitude on stiff problems (1.2e4 x at a
@@ -103,7 +110,7 @@ CONTINUE, STAGNATED, DIVERGED, OUT_OF_REACH = 0, 1, 2, 3
 
 
 @njit(cache=True)
-def progress(ring, state, it, rnorm, window, div_limit, threshold, maxiter, watch,
+def progress(ring, state, it, rnorm, window, lag, div_limit, threshold, maxiter, watch,
              min_reduction) -> int:
     """Stagnation and divergence test after iteration ``it`` (module notes).
 
@@ -111,7 +118,8 @@ def progress(ring, state, it, rnorm, window, div_limit, threshold, maxiter, watc
     the last one passed, and ``ring``
     (length ``window``, start at inf) the running minimum of the last
     ``window`` iterations; call once with ``it = 0`` and the initial residual.
-    ``threshold`` > 0 enables the out-of-reach projection against ``maxiter``;
+    ``threshold`` > 0 enables the out-of-reach projection against ``maxiter``,
+    from the factor measured over the last ``lag`` (<= ``window``) iterations;
     ``watch`` = 0 tests divergence only. Returns ``CONTINUE`` (0),
     ``STAGNATED`` (1), ``DIVERGED`` (2) or ``OUT_OF_REACH`` (3).
     """
@@ -125,13 +133,16 @@ def progress(ring, state, it, rnorm, window, div_limit, threshold, maxiter, watc
         return 0
     slot = it % window
     old = ring[slot]
+    back = ring[(it - lag) % window] if lag < window else old
     ring[slot] = best
-    if it < window or best == 0.0:
+    if best == 0.0:
         return 0
-    if best > (1.0 - min_reduction) * old:
+    if it >= window and best > (1.0 - min_reduction) * old:
         return 1
-    if threshold > 0.0 and best > threshold:
-        rate = (best / old) ** (1.0 / window)
+    if it >= lag and threshold > 0.0 and best > threshold:
+        if back <= best:  # no reduction at all over the lag: out of reach
+            return 3
+        rate = (best / back) ** (1.0 / lag)
         need = math.log(threshold / best) / math.log(rate)
         if it + need > maxiter:
             return 3
@@ -245,6 +256,8 @@ class Monitor:
         self.rule = rule
         self.bnorm = bnorm
         self.window = max(MIN_WINDOW, math.ceil(patience * per_decade))
+        self.lag = self.window if patience >= CG_PATIENCE else \
+            min(self.window, max(MIN_WINDOW, math.ceil(REACH_FRACTION * self.window)))
         self.growth = DIVERGENCE_GROWTH if growth is None else float(growth)
         self.div_limit = self.growth * max(r0, bnorm, 1e-300)
         self.threshold = thr
@@ -252,8 +265,8 @@ class Monitor:
         self.ring = np.full(self.window, np.inf)
         self.state = np.array([np.inf, np.nan])
         self.last_code = progress(self.ring, self.state, 0, float(r0), self.window,
-                                  self.div_limit, self.threshold, rule.maxiter, self.watch,
-                                  STAGNATION_REDUCTION)
+                                  self.lag, self.div_limit, self.threshold, rule.maxiter,
+                                  self.watch, STAGNATION_REDUCTION)
 
     @property
     def maxiter(self) -> int:
@@ -261,10 +274,10 @@ class Monitor:
         return self.rule.maxiter
 
     def kernel_args(self) -> tuple:
-        """``(ring, state, window, div_limit, threshold, watch, min_reduction)`` for
-        the compiled loops, which call :func:`progress` themselves."""
-        return (self.ring, self.state, self.window, self.div_limit, self.threshold,
-                self.watch, STAGNATION_REDUCTION)
+        """``(ring, state, window, lag, div_limit, threshold, watch, min_reduction)``
+        for the compiled loops, which call :func:`progress` themselves."""
+        return (self.ring, self.state, self.window, self.lag, self.div_limit,
+                self.threshold, self.watch, STAGNATION_REDUCTION)
 
     def check(self, iteration: int, rnorm: float,
               step: float | None = None) -> tuple[bool, bool, str, str]:
@@ -276,8 +289,8 @@ class Monitor:
         if done:
             return True, converged, "converged" if converged else "maxiter", reason
         code = progress(self.ring, self.state, iteration, float(rnorm), self.window,
-                        self.div_limit, self.threshold, self.rule.maxiter, self.watch,
-                        STAGNATION_REDUCTION)
+                        self.lag, self.div_limit, self.threshold, self.rule.maxiter,
+                        self.watch, STAGNATION_REDUCTION)
         if code == CONTINUE:
             return False, False, "", ""
         return True, False, self.status(code), self.reason(code, float(rnorm))
@@ -297,17 +310,20 @@ class Monitor:
                 return "diverged: the residual is not finite"
             return (f"diverged: ||r|| = {rnorm:.3g} exceeds {self.growth:g} x the "
                     "initial residual")
-        w = self.window
         if code == STAGNATED:
             return (f"stagnated: the residual fell by less than "
-                    f"{STAGNATION_REDUCTION:.0%} over the last {w} iterations "
+                    f"{STAGNATION_REDUCTION:.0%} over the last {self.window} iterations "
                     f"(||r||/||f|| = {rel:.2e})")
-        best, old = self.state[0], float(np.max(self.ring))
-        rate = (best / old) ** (1.0 / w) if old > 0 else float("nan")
-        need = (math.log(self.threshold / best) / math.log(rate)
-                if 0 < rate < 1 and best > self.threshold else float("inf"))
+        best = self.state[0]
+        ring = np.sort(self.ring[np.isfinite(self.ring)])
+        back = ring[min(self.lag, ring.size - 1)] if ring.size else best
+        rate = (best / back) ** (1.0 / self.lag) if back > 0 else float("nan")
+        if not 0 < rate < 1:
+            return (f"stagnated: no reduction of the residual over the last {self.lag} "
+                    f"iterations (||r||/||f|| = {rel:.2e})")
+        need = math.log(self.threshold / best) / math.log(rate)
         return (f"stagnated: at the factor {rate:.6g} per iteration measured over the "
-                f"last {w} iterations the tolerance needs ~{need:.3g} more, beyond "
+                f"last {self.lag} iterations the tolerance needs ~{need:.3g} more, beyond "
                 f"maxiter = {self.rule.maxiter} (||r||/||f|| = {rel:.2e})")
 
 

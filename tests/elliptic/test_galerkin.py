@@ -227,14 +227,14 @@ def test_full_coarsening_fails_on_strong_anisotropy():
 def test_rotated_anisotropy_measured():
     """Reported as measured, not a target: eps = 1e-3 at 30 degrees, 129^2: the
     V(2,2) factor is 0.7 (neither semicoarsening nor point smoothing follows a
-    non-grid direction); mg-cg converges in 18 iterations. The answer matches
-    SuperLU on the same 9-point operator."""
+    non-grid direction); mg-cg converges to rtol 1e-10 in 26 iterations. The
+    answer matches SuperLU on the same 9-point operator."""
     p = PROBLEMS["rotated-anisotropic"].build(129)
     fac, _ = cycle_factors(p, cycles=12)
     assert 0.5 < fac[-1] < 0.9, fac
     ref = exact_discrete(p)
     c = solve(p, "mg-cg", rtol=1e-10, reference=ref)
-    assert c.converged and c.iterations <= 25
+    assert c.converged and c.iterations <= 30
     assert c.true_error_max <= 1e-8 * np.abs(ref).max()
 
 

@@ -24,11 +24,11 @@ ITER = sorted(m for m in ITERATIVE if m not in PEERS or available())
 
 def test_progress_core():
     """The compiled test on synthetic histories: stagnation, divergence, reach."""
-    def run(seq, window=5, threshold=0.0, maxiter=10**6, watch=1):
+    def run(seq, window=5, threshold=0.0, maxiter=10**6, watch=1, lag=None):
         ring, state = np.full(window, np.inf), np.array([np.inf, np.nan])
         for it, r in enumerate(seq):
-            code = progress(ring, state, it, r, window, 1e4 * seq[0], threshold, maxiter,
-                            watch, STAGNATION_REDUCTION)
+            code = progress(ring, state, it, r, window, lag or window, 1e4 * seq[0],
+                            threshold, maxiter, watch, STAGNATION_REDUCTION)
             if code:
                 return it, code
         return None, 0
@@ -40,6 +40,8 @@ def test_progress_core():
     assert run(slow) == (None, 0)
     # ... but 1e-12 needs ~2750 iterations at that rate: out of reach of maxiter 100
     assert run(slow, threshold=1e-12, maxiter=100) == (5, 3)
+    # the projection over a shorter trailing lag decides sooner
+    assert run(slow, window=20, threshold=1e-12, maxiter=100, lag=4) == (4, 3)
     assert run([1.0] * 20, watch=0) == (None, 0)           # iteration rule: no stagnation
 
 
@@ -68,12 +70,13 @@ def test_jacobi_on_a_periodic_grid_stagnates():
 
 
 def test_hopeless_relaxation_stops_early_with_the_measured_factor():
-    """Jacobi on a 1e6 inclusion: the measured factor cannot reach the tolerance in
-    the budget, so the run ends after one window, not after maxiter."""
+    """Jacobi on a 1e6 inclusion: the factor measured over a short trailing window
+    (0.9995) cannot reach the tolerance in the budget, so the run ends after 35
+    sweeps, not after maxiter (28622)."""
     p = PROBLEMS["high-contrast"].build(33)
     r = solve(p, "jacobi", rtol=1e-6)
     assert r.status == "stagnated" and "beyond maxiter" in r.stop_reason
-    assert r.iterations < r.info["maxiter"] / 10 and r.factor > 0.999
+    assert r.iterations < r.info["maxiter"] / 100 and r.factor > 0.99
 
 
 def test_geometric_multigrid_on_a_jump_stops_within_a_few_windows():

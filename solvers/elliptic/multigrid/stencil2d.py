@@ -9,10 +9,10 @@ numba threads with the same result as ``par = 0``.
 
 Smoothing is four-colour Gauss-Seidel (colours ``(i % 2, j % 2)``: a 9-point
 stencil couples no two nodes of one colour, so each colour is a block of
-independent updates). The reverse sweep visits the colours and, within each,
-the nodes in exactly the reverse order, so that a reverse sweep is the adjoint
-of a forward sweep even where a periodic seam of odd length joins two nodes
-of one colour (those grids run serially).
+independent updates), the two colours of a row fused into one pass over it.
+The reverse sweep visits the nodes in exactly the reverse order, so that a
+reverse sweep is the adjoint of a forward sweep even where a periodic seam of
+odd length joins two nodes of one colour (those grids run serially).
 
 Transfers (``Pw[c, i, j]``, corner ``c = bx*2 + by``; see
 :mod:`solvers.elliptic.multigrid.galerkin`): :func:`prolong` adds (or writes)
@@ -35,38 +35,65 @@ def _nbsum(u, S, i, j, a, b, c, d):
 
 
 @njit(cache=True, inline="always")
-def _gs_row(u, f, S, imx, ipx, imy, ipy, loy, hiy, i, cj, reverse):
+def _gs_point(u, f, S, i, j, a, b, imy, ipy):
+    u[i, j] = (f[i, j] - _nbsum(u, S, i, j, a, b, imy[j], ipy[j])) / S[4, i, j]
+
+
+@njit(cache=True, inline="always")
+def _gs_row(u, f, S, imx, ipx, imy, ipy, loy, hiy, i, reverse):
+    """Colour (i%2, 0) then (i%2, 1) of row i in one pass (reverse: the exact
+    reverse order): an odd node follows once both even neighbours are new."""
     a = imx[i]
     b = ipx[i]
-    first = loy + (cj - loy) % 2
-    if first >= hiy:
-        return
-    if reverse:
-        j = first + ((hiy - 1 - first) // 2) * 2
-        while j >= first:
-            u[i, j] = (f[i, j] - _nbsum(u, S, i, j, a, b, imy[j], ipy[j])) / S[4, i, j]
-            j -= 2
+    ev = loy + loy % 2  # first even j
+    od = loy + 1 - loy % 2  # first odd j
+    if not reverse:
+        j = ev
+        while j < hiy:
+            _gs_point(u, f, S, i, j, a, b, imy, ipy)
+            if j - 1 >= od:
+                _gs_point(u, f, S, i, j - 1, a, b, imy, ipy)
+            j += 2
+        j -= 1  # the odd nodes after the last even one
+        while j < hiy:
+            if j >= od:
+                _gs_point(u, f, S, i, j, a, b, imy, ipy)
+            j += 2
     else:
-        for j in range(first, hiy, 2):
-            u[i, j] = (f[i, j] - _nbsum(u, S, i, j, a, b, imy[j], ipy[j])) / S[4, i, j]
+        last_odd = hiy - 1 if (hiy - 1) % 2 else hiy - 2
+        last_even = hiy - 1 if (hiy - 1) % 2 == 0 else hiy - 2
+        j = last_odd
+        while j > last_even:  # odd nodes beyond the last even one, reversed
+            _gs_point(u, f, S, i, j, a, b, imy, ipy)
+            j -= 2
+        j = last_even
+        while j >= ev:
+            if j - 1 >= od:
+                _gs_point(u, f, S, i, j - 1, a, b, imy, ipy)
+            _gs_point(u, f, S, i, j, a, b, imy, ipy)
+            j -= 2
 
 
 @njit(cache=True, parallel=True)
 def gs9(u, f, S, imx, ipx, imy, ipy, lox, hix, loy, hiy, reverse, par) -> None:
-    """One four-colour Gauss-Seidel sweep (forward, or the exact reverse)."""
-    for c in range(4):
-        k = 3 - c if reverse else c
-        ci = 1 if (k == 1 or k == 3) else 0
-        cj = 1 if (k == 1 or k == 2) else 0
+    """One four-colour Gauss-Seidel sweep in the colour order (0,0), (0,1),
+    (1,0), (1,1) of ``(i % 2, j % 2)`` (forward), or its exact reverse.
+
+    The two colours of a row are done in one pass over it (even rows, then
+    odd rows), which is the same sequence of updates, with half the memory
+    traffic of four colour passes.
+    """
+    for c in range(2):
+        ci = 1 - c if reverse else c
         first = lox + (ci - lox) % 2
         rows = (hix - first + 1) // 2
         if par:
             for t in prange(rows):
-                _gs_row(u, f, S, imx, ipx, imy, ipy, loy, hiy, first + 2 * t, cj, reverse)
+                _gs_row(u, f, S, imx, ipx, imy, ipy, loy, hiy, first + 2 * t, reverse)
         else:
             for t in range(rows):
                 tt = rows - 1 - t if reverse else t
-                _gs_row(u, f, S, imx, ipx, imy, ipy, loy, hiy, first + 2 * tt, cj, reverse)
+                _gs_row(u, f, S, imx, ipx, imy, ipy, loy, hiy, first + 2 * tt, reverse)
 
 
 @njit(cache=True, inline="always")

@@ -175,8 +175,8 @@ resnorm_sq_ser = njit(cache=True)(_resnorm_sq_py)
 
 @njit(cache=True)
 def relax_loop(method, u, work, f, kf, has_k, bc, h, omega, rule, atol, thr,
-               maxiter, hist, par, ring, state, window, div_limit, mthr, watch,
-               minred) -> tuple[int, int, bool]:
+               maxiter, hist, par, ring, state, window, lag, div_limit, mthr,
+               watch, minred) -> tuple[int, int, bool]:
     """Run sweeps until the rule is met or ``maxiter``; see module docstring.
 
     ``hist[k]`` receives ``||r(u_k)||`` for ``k < iterations``. Returns
@@ -250,8 +250,8 @@ def relax_loop(method, u, work, f, kf, has_k, bc, h, omega, rule, atol, thr,
             break
         if it < maxiter and not (rule == 1 and (rk < thr or rk == 0.0)):
             latest = rk if (method != 0 or rule == 1) else hist[it - 1]
-            code = progress(ring, state, it, latest, window, div_limit, mthr, maxiter,
-                            watch, minred)
+            code = progress(ring, state, it, latest, window, lag, div_limit, mthr,
+                            maxiter, watch, minred)
             if code != 0:
                 status = 10 + code
                 break

@@ -120,8 +120,8 @@ resnorm_sq_ser = njit(cache=True)(_resnorm_sq_py)
 
 @njit(cache=True)
 def relax_loop(method, u, work, f, kf, has_k, bc, h, omega, rule, atol, thr,
-               maxiter, hist, par, ring, state, window, div_limit, mthr, watch,
-               minred) -> tuple[int, int, bool]:
+               maxiter, hist, par, ring, state, window, lag, div_limit, mthr,
+               watch, minred) -> tuple[int, int, bool]:
     """3-d twin of ``kernels2d.relax_loop`` (same arguments and returns)."""
     n = u.shape[0]
     h2 = h * h
@@ -148,8 +148,8 @@ def relax_loop(method, u, work, f, kf, has_k, bc, h, omega, rule, atol, thr,
             break
         if it > 0:
             latest = rk if explicit_res else hist[it - 1]
-            code = progress(ring, state, it, latest, window, div_limit, mthr, maxiter,
-                            watch, minred)
+            code = progress(ring, state, it, latest, window, lag, div_limit, mthr,
+                            maxiter, watch, minred)
             if code != 0:
                 status = 10 + code
                 break
