@@ -10,7 +10,16 @@ fill-in would take minutes and gigabytes, use ``mg-cg`` run until it
 stagnates at the round-off floor of the residual (``REFERENCE_RTOL`` is far
 below it): as exact as float64 allows, like the direct solve, but not
 independent of the multigrid code (``exact_discrete_method`` says which one
-produced the cached answer; the runner records it).
+produced the answer; the runner records it). When the method under test is
+``mg-cg`` itself, ``multigrid`` (a different iteration on the same
+hierarchy) computes the reference instead, so that the true error is not
+that of a run against itself; where ``multigrid`` does not reach the floor
+within ``REFERENCE_MAXITER`` cycles (the rotated anisotropy: ~0.9 per cycle),
+``mg-cg`` does it after all, and the method name says so.
+
+An iterative reference that ends neither converged nor at the round-off floor
+is still returned, with ``" (not at the round-off floor: ||r||/||f|| = ...)"``
+appended to its method name, so that a record never passes it off as exact.
 """
 
 from __future__ import annotations
@@ -23,6 +32,8 @@ from solvers.elliptic.methods import solve
 # 3-d 33^3: ~10 s), while the transform solves take milliseconds.
 DIRECT_MAX_UNKNOWNS = {2: 300_000, 3: 6_000}
 REFERENCE_RTOL = 1e-15
+REFERENCE_MAXITER = 200
+ITERATIVE = ("mg-cg", "multigrid")
 
 
 def reference_method(dim: int, n: int, bc: str, constant: bool) -> str:
@@ -36,24 +47,56 @@ def reference_method(dim: int, n: int, bc: str, constant: bool) -> str:
     return "mg-cg"
 
 
-def _choose(problem) -> str:
+def _candidates(problem, avoid: str | None) -> list[str]:
     constant = problem.k is None and problem.stencil is None
-    return reference_method(problem.dim, problem.n, problem.bc, constant)
+    method = reference_method(problem.dim, problem.n, problem.bc, constant)
+    return ["multigrid", "mg-cg"] if method == avoid == "mg-cg" else [method]
 
 
-def exact_discrete(problem, remove_mean: bool = False) -> np.ndarray:
-    """Full-grid exact discrete solution of ``problem`` (cached per instance)."""
-    key = ("exact_discrete", bool(remove_mean))
-    if key not in problem.cache:
-        method = _choose(problem)
-        opts = {"remove_mean": remove_mean} if method != "dst" else {}
-        if method == "mg-cg":
-            opts.update(rtol=REFERENCE_RTOL, maxiter=200)
-        problem.cache[key] = solve(problem, method, **opts).u
-        problem.cache[key + ("method",)] = method
-    return problem.cache[key]
+def at_floor(res) -> bool:
+    """Whether an iterative reference solve ended as exact as float64 allows."""
+    return res.converged or "round-off floor" in res.stop_reason
+
+
+def exact_discrete(problem, remove_mean: bool = False,
+                   avoid: str | None = None) -> np.ndarray:
+    """Full-grid exact discrete solution of ``problem`` (cached per instance).
+
+    Parameters
+    ----------
+    problem : GridProblem
+    remove_mean : bool
+        Solve the projected (zero-mean source) problem of an incompatible
+        singular one.
+    avoid : str, optional
+        The method under test; where the reference would be computed by that
+        same method (``mg-cg``), ``multigrid`` to the floor is tried first
+        (module notes).
+
+    Returns
+    -------
+    numpy.ndarray
+        The full-grid solution; ``exact_discrete_method`` names its method.
+    """
+    for method in _candidates(problem, avoid):
+        key = ("exact_discrete", bool(remove_mean), method)
+        if key not in problem.cache:
+            opts = {"remove_mean": remove_mean} if method != "dst" else {}
+            label = method
+            if method in ITERATIVE:
+                opts.update(rtol=REFERENCE_RTOL, maxiter=REFERENCE_MAXITER)
+            res = solve(problem, method, **opts)
+            if method in ITERATIVE and not at_floor(res):
+                rel = res.residual_history[-1] / max(res.residual_history[0], 1e-300)
+                label = f"{method} (not at the round-off floor: ||r||/||r0|| = {rel:.1e})"
+            problem.cache[key] = (res.u, label)
+        u, label = problem.cache[key]
+        if label == method:
+            break
+    problem.cache[("exact_discrete_method", bool(remove_mean))] = label
+    return u
 
 
 def exact_discrete_method(problem, remove_mean: bool = False) -> str | None:
-    """Which solver produced the cached exact discrete solution (or None)."""
-    return problem.cache.get(("exact_discrete", bool(remove_mean), "method"))
+    """Which solver produced the last exact discrete solution asked for (or None)."""
+    return problem.cache.get(("exact_discrete_method", bool(remove_mean)))

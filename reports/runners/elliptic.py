@@ -188,7 +188,7 @@ def solve_case(problem, n: int, method: str, *, stop: str = "residual",
     solve(grid, method, **warm, **options)
     compile_seconds = time.perf_counter() - t0
     remove = options.get("remove_mean", False)
-    ref = exact_discrete(grid, remove_mean=remove)
+    ref = exact_discrete(grid, remove_mean=remove, avoid=method)
     res = solve(grid, method, reference=ref, **rule, **options)
     walls = [res.wall_seconds]
     while min(walls) < SHORT_RUN_SECONDS and len(walls) < MAX_REPEATS:
