@@ -58,7 +58,8 @@ def register(subparsers) -> None:
     p.add_argument("--n", type=int, default=DEFAULT_N,
                    help=f"points per side (default {DEFAULT_N})")
     p.add_argument("--method", default=None,
-                   help="comma-separated methods or 'all' (default: cg; for "
+                   help="comma-separated methods or 'all' (every method that can solve "
+                        "the problem; default: cg; for "
                         "--work-precision every applicable method; for --convergence direct)")
     p.add_argument("--stop", default="residual", choices=("step", "residual", "iterations"))
     p.add_argument("--atol", type=float, default=None)
@@ -149,6 +150,10 @@ def run(args) -> int:
     if args.work_precision or args.convergence:
         return _study(problem, args)
     methods = parse_methods(args.method or "cg")
+    if args.method == "all":  # every method that can solve this problem
+        from reports.runners.elliptic import applicable
+
+        methods = [m for m in methods if applicable(problem, m)]
     per = _method_options(args, methods)
     atol, rtol = args.atol, args.rtol
     if args.stop == "step" and atol is None:

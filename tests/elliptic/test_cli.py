@@ -173,3 +173,16 @@ def test_peers_run_when_installed(capsys):
                "--rtol", "1e-6", "--json"])
     recs = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
     assert rc == 0 and all(r["converged"] and r["true_error_max"] < 1e-6 for r in recs)
+
+
+def test_all_is_every_applicable_method(capsys):
+    """``--method all`` on a variable-coefficient box: no transform solver (they need
+    k = 1), every other method runs and reports a status."""
+    from solvers.elliptic.methods import METHODS
+
+    main(["elliptic", "high-contrast", "--n", "17", "--method", "all", "--rtol", "1e-6",
+          "--json"])
+    recs = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
+    names = [r["method"] for r in recs]
+    assert names == [m for m in METHODS if m not in ("dst", "fft")]
+    assert all(r["status"] for r in recs)
