@@ -26,9 +26,10 @@ StoppingRule.monitor(per_decade, bnorm, r0) -> Monitor
     expected work and detects stagnation and divergence (below).
 Monitor.check(iteration, rnorm, step=None) -> (done, converged, status, reason)
     Call after each iteration (sweep, cycle, CG step).
-progress(ring, state, it, rnorm, window, div_limit, threshold, maxiter, watch,
+progress(ring, state, it, rnorm, window, lag, div_limit, threshold, maxiter, watch,
          min_reduction) -> int
-    The compiled core of ``Monitor``, also called from the numba loops.
+    The compiled core of ``Monitor`` (defined in ``solvers.elliptic.progress``),
+    also called from the numba loops.
 
 Honest stopping
 ---------------
@@ -68,7 +69,8 @@ import math
 from dataclasses import dataclass, replace
 
 import numpy as np
-from numba import njit
+
+from .progress import CONTINUE, DIVERGED, OUT_OF_REACH, STAGNATED, progress  # noqa: F401
 
 STOP_RULES = ("step", "residual", "iterations")
 STATUSES = ("converged", "maxiter", "stagnated", "diverged")
@@ -104,50 +106,6 @@ CG_PATIENCE = 2.0
 """The CG residual is not monotone: on the model problem with a smooth source it
 first grows (6x at 65^2, 18x at 257^2) and falls back below ``||r_0||`` only
 after ~0.9 x the expected iterations per decade, so CG's window is longer."""
-
-# progress() codes
-CONTINUE, STAGNATED, DIVERGED, OUT_OF_REACH = 0, 1, 2, 3
-
-
-@njit(cache=True)
-def progress(ring, state, it, rnorm, window, lag, div_limit, threshold, maxiter, watch,
-             min_reduction) -> int:
-    """Stagnation and divergence test after iteration ``it`` (module notes).
-
-    ``state[0]`` is the smallest residual so far (start at inf), ``state[1]``
-    the last one passed, and ``ring``
-    (length ``window``, start at inf) the running minimum of the last
-    ``window`` iterations; call once with ``it = 0`` and the initial residual.
-    ``threshold`` > 0 enables the out-of-reach projection against ``maxiter``,
-    from the factor measured over the last ``lag`` (<= ``window``) iterations;
-    ``watch`` = 0 tests divergence only. Returns ``CONTINUE`` (0),
-    ``STAGNATED`` (1), ``DIVERGED`` (2) or ``OUT_OF_REACH`` (3).
-    """
-    state[1] = rnorm
-    if not rnorm <= div_limit:  # also catches NaN
-        return 2
-    if rnorm < state[0]:
-        state[0] = rnorm
-    best = state[0]
-    if watch == 0 or window <= 0:
-        return 0
-    slot = it % window
-    old = ring[slot]
-    back = ring[(it - lag) % window] if lag < window else old
-    ring[slot] = best
-    if best == 0.0:
-        return 0
-    if it >= window and best > (1.0 - min_reduction) * old:
-        return 1
-    if it >= lag and threshold > 0.0 and best > threshold:
-        if back <= best:  # no reduction at all over the lag: out of reach
-            return 3
-        rate = (best / back) ** (1.0 / lag)
-        need = math.log(threshold / best) / math.log(rate)
-        if it + need > maxiter:
-            return 3
-    return 0
-
 
 @dataclass(frozen=True)
 class StoppingRule:

@@ -16,8 +16,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from ..progress import progress
 from ..stencil import active_range, nbr, st2
-from ..stopping import progress
 from .fused2d import WAVE_ROWS, _k1_point, gs_wave_k1, rb_fused_k1
 
 

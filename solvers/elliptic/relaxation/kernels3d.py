@@ -13,8 +13,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from ..progress import progress
 from ..stencil import active_range, nbr, st3
-from ..stopping import progress
 
 
 @njit(cache=True)
