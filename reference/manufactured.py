@@ -15,7 +15,10 @@ operator, so that Krylov methods see the whole spectrum):
 * ``NeumannBubble``: ``u = prod_a x_a^2 (1 - x_a)^2 (1 + x_a)``: zero normal
   derivative on every wall, not symmetric about the centre.
 
-The eigenvector (single-mode) solutions stay as named variants:
+The earlier solutions stay, in their own catalogue entries (``SineProduct`` and
+``PeriodicTrig`` are single-mode eigenvectors of the discrete operator, on
+which CG converges in one step; ``PolynomialBubble`` and ``HarmonicExp`` are
+not):
 
 * ``SineProduct``: ``u = prod_a sin(m_a pi x_a)``, zero on the boundary;
   ``f = -pi^2 sum_a K_a m_a^2 u``.
