@@ -2,19 +2,23 @@
 
 Public API
 ----------
-default_studies(full=False, contact=True) -> (list[study], list[str])
+default_studies(full=False, contact=True, stability=True) -> (list[study], list[str])
     The catalogue at the quick (default) or publication (``full``) budget
     (one report section per study; see :mod:`reports.studies`), the elliptic
     stiff-cases table (:class:`reports.render.stiff.StiffStudy`), the contact
     study (:class:`reports.contact.ContactStudy`, at ``CONTACT_RESOLUTION``)
-    unless ``contact`` is False, and the notes on what was skipped and why.
+    unless ``contact`` is False, the stability study
+    (:class:`reports.stability.StabilityStudy`, at the same budget) unless
+    ``stability`` is False, and the notes on what was skipped and why.
 build_report(studies, out, workers=None, scheduler=None, benchmarks=None,
-             notes=(), progress=True, title=...) -> Path
+             notes=(), progress=True, title=..., performance=False) -> Path
     Run the studies' unfinished cases into ``out/store`` (resumable), then
     write ``out/index.md`` with the summary of every case and each study's
     section (convergence and GCI tables, work–precision plots, profiles, the
-    contact comparison); ``out/data/cases.csv``, ``out/data/results.h5``
-    (one group per case) and ``out/environment.json``.
+    contact comparison) and the performance section (SPH step cost against
+    N, from a step-cost JSON when ``performance`` names one, from a quick
+    measured sweep when it is True, none when False); ``out/data/cases.csv``,
+    ``out/data/results.h5`` (one group per case) and ``out/environment.json``.
 
 Layout of ``out``: ``index.md``, ``plots/*.png``, ``tables/*.{md,csv,tex}``,
 ``data/``, ``store/`` (per-case HDF5 files; a re-run skips finished cases).
@@ -60,7 +64,8 @@ STIFF_METHODS = ("multigrid", "mg-cg", "cg", "pyamg-rs", "pyamg-sa")
 STIFF_N = (100, 1000)
 
 
-def default_studies(full: bool = False, contact: bool = True) -> tuple[list, list[str]]:
+def default_studies(full: bool = False, contact: bool = True,
+                    stability: bool = True) -> tuple[list, list[str]]:
     """The default catalogue at the quick or the full budget, and skip notes."""
     from problems import all_problems
     from reports.contact import ContactStudy
@@ -90,6 +95,10 @@ def default_studies(full: bool = False, contact: bool = True) -> tuple[list, lis
     studies.append(StiffStudy(STIFF_PROBLEMS, STIFF_METHODS, STIFF_N[level]))
     if contact:
         studies.append(ContactStudy(resolution=CONTACT_RESOLUTION[level]))
+    if stability:
+        from reports.stability import StabilityStudy
+
+        studies.append(StabilityStudy(budget="full" if full else "quick"))
     return studies, notes
 
 
@@ -111,9 +120,50 @@ def _write_cases_csv(cases, path: Path) -> None:
                        + [errs.get(k, "") for k in err_cols])
 
 
+def _fault_notes(summary, store) -> list[str]:
+    """Index notes for the store faults of this sweep (``build_report``)."""
+    store.keys()  # finds (and warns about) stray files
+    notes = [f"Corrupt store file `{path}` (case {spec.label()}): recomputed."
+             for spec, path in summary.corrupt]
+    notes += [f"Stray file `{path}` in the store: skipped." for path in store.strays]
+    notes += [f"Case {spec.label()} failed transiently ({reason}): not stored, left out "
+              "below; it runs again next time." for spec, reason in summary.transient]
+    notes += [f"Case {spec.label()} could not be written to the store: saved in `{path}`."
+              for spec, path in summary.rescued]
+    if summary.retried:
+        notes.append(f"{len(summary.retried)} stored case(s) that had failed were run again "
+                     "(`--retry-failed`).")
+    return notes
+
+
+def _performance(out: Path, source) -> str:
+    """The performance section, from a step-cost JSON or a quick measured sweep."""
+    from reports import performance as perf
+    from reports.render.performance import performance_section
+
+    if source is True:
+        t0 = time.perf_counter()
+        records = perf.sweep()
+        perf.write_json(records, out / "data" / "performance.json")
+        label = (f"a quick sweep run by this report ({time.perf_counter() - t0:.1f} s, "
+                 "data/performance.json); `python -m benchmarks.sph_scaling` measures "
+                 "more sizes and repeats")
+    else:
+        records = perf.read_json(source)
+        label = f"`{Path(source).name}`"
+    return performance_section(records, out, label)
+
+
 def build_report(studies, out, workers=None, scheduler=None, benchmarks=None, notes=(),
-                 progress=True, title="hydroverify verification report") -> Path:
-    """Run and write the report (see module notes); returns the index.md path."""
+                 progress=True, title="hydroverify verification report",
+                 retry_failed: bool = False, performance=False) -> Path:
+    """Run and write the report (see module notes); returns the index.md path.
+
+    The index notes every store fault met on the way: corrupt case files
+    recomputed, stray files skipped, cases that failed transiently (not
+    stored) and results written to a rescue store. ``performance``: False,
+    True (a quick measured sweep) or a step-cost JSON path.
+    """
     from reports.render.sections import summary_tables, work_precision_section, write_table
 
     out = Path(out)
@@ -126,7 +176,8 @@ def build_report(studies, out, workers=None, scheduler=None, benchmarks=None, no
         bench_groups = load_benchmarks(benchmarks)  # fail early on a bad file
     store = ResultStore(out / "store")
     summary, by_study = run_studies(studies, store, workers=workers, scheduler=scheduler,
-                                    progress=progress)
+                                    progress=progress, retry_failed=retry_failed)
+    notes = [*notes, *_fault_notes(summary, store)]
     all_cases = list({c.key: c for _, cases in by_study for c in cases}.values())
     sweep_seconds = time.perf_counter() - t0
     prov = provenance()
@@ -160,6 +211,8 @@ def build_report(studies, out, workers=None, scheduler=None, benchmarks=None, no
     elif benchmarks:
         text.append(f"## Benchmarks\n\n`{benchmarks}` holds no benchmark with an error "
                     "metric in `extra_info`.\n")
+    if performance:
+        text.append(_performance(out, performance))
     text.append("## Environment\n\n```json\n" + json.dumps(prov, indent=2, sort_keys=True)
                 + "\n```\n")
     text.append(f"Report written in {time.perf_counter() - t0:.1f} s.\n")

@@ -12,12 +12,10 @@ and ``hydroverify elliptic --convergence/--work-precision`` is this code.
 
 from __future__ import annotations
 
-import shutil
 import sys
-from pathlib import Path
 from typing import TYPE_CHECKING
 
-from reports.cli.args import add_sweep_options, check_workers, floats, ints, names
+from reports.cli.args import add_sweep_options, floats, ints, names, prepare_out
 
 if TYPE_CHECKING:
     from reports.studies import Study
@@ -46,6 +44,8 @@ def register(subparsers) -> None:
 def study_for(problem_name: str, methods, resolutions, kernel, tolerances, purpose: str) -> Study:
     """The Study of one ``converge``/``work-precision`` request, validated up front."""
     from problems import get_problem
+    from reports.external import methods as external_methods
+    from reports.resources import check_elliptic_memory
     from reports.studies import CONVERGENCE_RTOL, WP_TOLERANCES, Study
 
     problem = get_problem(problem_name)
@@ -61,12 +61,14 @@ def study_for(problem_name: str, methods, resolutions, kernel, tolerances, purpo
 
         if tolerances:
             raise ValueError("--tolerances applies to elliptic problems only")
-        forms = names(methods or "density-energy", list(FORMULATIONS), "formulation(s)")
+        forms, externals = external_methods(str(methods or "density-energy").split(","),
+                                            list(FORMULATIONS), "sph", "formulation")
         if kernel is not None:
             names(kernel, list(KERNELS), "kernel")
         for n in sizes:
             problem.check_resolution(n)  # refuses a bad resolution before any work
-        return Study("sph", problem.name, forms, sizes, kernel=kernel, title=problem.name)
+        return Study("sph", problem.name, forms, sizes, kernel=kernel, title=problem.name,
+                     externals=externals)
     if problem.is_grid_problem:
         from reports.runners.elliptic import applicable
         from solvers.elliptic.methods import METHODS
@@ -74,8 +76,9 @@ def study_for(problem_name: str, methods, resolutions, kernel, tolerances, purpo
         if kernel is not None:
             raise ValueError("--kernel applies to SPH problems only")
         default = "multigrid,cg,dst" if purpose == "convergence" else "cg,multigrid,sor"
-        chosen = names(methods or default, list(METHODS), "method(s)")
-        refused = [m for m in chosen if not applicable(problem, m)]
+        chosen, externals = external_methods(str(methods or default).split(","),
+                                             list(METHODS), "elliptic", "method")
+        refused = [m for m in chosen if m in METHODS and not applicable(problem, m)]
         if refused:
             kind = "constant" if problem.constant_coefficient else "variable"
             raise ValueError(f"method(s) {', '.join(refused)} cannot solve {problem.name!r} "
@@ -85,9 +88,12 @@ def study_for(problem_name: str, methods, resolutions, kernel, tolerances, purpo
         if purpose == "tolerance" and len(sizes) != 1:
             raise ValueError("an elliptic work-precision sweep takes one grid size (--n N)")
         for n in sizes:
+            for m in chosen:
+                if m in METHODS:  # before the grid is built
+                    check_elliptic_memory(problem, n, m)
             problem.build(n)  # refuses a bad size before any work
         return Study("elliptic", problem.name, chosen, sizes, tuple(tols), purpose,
-                     problem.name)
+                     problem.name, externals=externals)
     raise ValueError(f"problem {problem.name!r} requires {sorted(problem.requires)}; "
                      "neither SPH nor elliptic")
 
@@ -97,14 +103,12 @@ def run_single(study, args) -> int:
     from reports.store.store import ResultStore
     from reports.studies import run_studies, write_single
 
-    check_workers(args)
-    out = Path(args.out)
-    if args.fresh and (out / "store").exists():
-        shutil.rmtree(out / "store")
+    out = prepare_out(args)
     store = ResultStore(out / "store")
     _, [(study, cases)] = run_studies([study], store, workers=args.workers,
                                       scheduler=args.scheduler,
-                                      progress=not args.no_progress)
+                                      progress=not args.no_progress,
+                                      retry_failed=args.retry_failed)
     suffix = "convergence" if study.purpose == "convergence" else "work-precision"
     path = write_single(study, cases, out, suffix)
     sys.stdout.write(path.read_text(encoding="utf-8") + "\n")

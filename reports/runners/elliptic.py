@@ -3,8 +3,9 @@
 :func:`check_case` refuses, before any array is allocated, what cannot run:
 the method and its options (``solvers.elliptic.methods.check_call``), the
 problem's parameters, and a size whose memory estimate (the problem's
-arrays, the solver's, the reference solve's; ``solvers.elliptic.budget``)
-exceeds what the machine has available. :func:`solve_case` then warms the
+arrays, the solver's, the reference solve's:
+``reports.resources.check_elliptic_memory``, the one estimate of a case)
+exceeds what this process may allocate. :func:`solve_case` then warms the
 method up (JIT) on a tiny grid of the same kind and once more on the grid
 itself (two iterations: size-dependent compiled paths), solves, and scores
 the result against the exact discrete solution (the true error of the
@@ -25,9 +26,9 @@ import time
 import numpy as np
 
 from problems.elliptic import exact_discrete
-from problems.elliptic.discrete import exact_discrete_method, reference_method
+from problems.elliptic.discrete import exact_discrete_method
+from reports.resources import check_elliptic_memory
 from reports.scoring import centre_value, elliptic_errors
-from solvers.elliptic import budget
 from solvers.elliptic.methods import DIRECT_METHODS, METHODS, check_call, solve
 from solvers.elliptic.peers import PeerUnavailable
 from solvers.elliptic.stopping import REASON_MAXITER
@@ -42,8 +43,6 @@ RECORD_KEYS = ("method", "status", "iterations", "converged", "stop_reason", "wa
 WARMUP_N = {"dirichlet": 9, "neumann": 9, "periodic": 8}
 SHORT_RUN_SECONDS = 1.0
 MAX_REPEATS = 3
-MEMORY_FRACTION = 0.9
-"""A case may use at most this fraction of the memory available at its start."""
 
 
 def parse_methods(text: str) -> list[str]:
@@ -76,46 +75,12 @@ def applicable(problem, method: str) -> bool:
     return True
 
 
-def memory_estimate(problem, n: int, method: str, options: dict | None = None) -> dict:
-    """Bytes one case needs: ``{"problem", "solver", "reference", "total"}``."""
-    options = options or {}
-    op = problem.operator
-    ref = reference_method(problem.dim, n, problem.bc, op == "one")
-    aniso = getattr(problem, "coefficient", "one") in ("anisotropic", "rotated")
-    out = {"problem": problem.memory_bytes(n),
-           "solver": budget.memory_bytes(method, problem.dim, n, op,
-                                         options.get("coarsening", "auto"), problem.bc,
-                                         aniso),
-           "reference": budget.memory_bytes(ref, problem.dim, n, op, "auto", problem.bc,
-                                            aniso) + 8 * n ** problem.dim}
-    out["total"] = sum(out.values())
-    return out
-
-
-def _gib(b: float) -> str:
-    return f"{b / 2 ** 30:.2f} GiB"
-
-
-def check_memory(problem, n: int, method: str, options: dict | None = None,
-                 available: int | None = None) -> dict:
-    """The memory estimate, or ValueError when it exceeds what the machine has."""
-    est = memory_estimate(problem, n, method, options)
-    avail = budget.available_bytes() if available is None else available
-    if avail is not None and est["total"] > MEMORY_FRACTION * avail:
-        raise ValueError(
-            f"{problem.name} at n = {n} with {method} needs about {_gib(est['total'])} "
-            f"(problem {_gib(est['problem'])}, solver {_gib(est['solver'])}, exact "
-            f"reference {_gib(est['reference'])}); this machine has {_gib(avail)} "
-            "available")
-    return est
-
-
 def check_case(problem, n: int, method: str, *, stop: str = "residual",
                tol: float | None = None, atol: float | None = None,
                rtol: float | None = None, maxiter: int | None = None,
                options: dict | None = None) -> dict:
     """Everything :func:`solve_case` would refuse, before any work; returns the
-    memory estimate (:func:`memory_estimate`).
+    memory estimate (:func:`reports.resources.elliptic_bytes`).
 
     Raises
     ------
@@ -133,7 +98,7 @@ def check_case(problem, n: int, method: str, *, stop: str = "residual",
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 3:
         raise ValueError(f"grid too small or not an integer: n = {n!r}; need n >= 3 "
                          "points per side")
-    return check_memory(problem, n, method, options)
+    return check_elliptic_memory(problem, n, method, options)
 
 
 def _status(res) -> str:

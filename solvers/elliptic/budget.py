@@ -16,22 +16,20 @@ memory_bytes(method, dim, n, operator="k", coarsening="auto", bc="dirichlet",
     Peak bytes a solve allocates besides the problem's own arrays (``n``
     points per side; ``operator``: ``"one"`` (k = 1), ``"k"`` (isotropic or
     per-axis k) or ``"stencil"`` (a general 3^dim-point operator)).
-available_bytes() -> int | None
-    Memory the machine has available now (``MemAvailable`` of
-    ``/proc/meminfo``, else physical pages), None when unknown.
 
 The memory model counts full-grid float64 arrays (8 bytes per point) per
 method and level; its constants were read off the implementations, and
 ``tests/elliptic/test_budget.py`` checks them against the peak traced
 allocation (tracemalloc) of real solves: never below it, at most 8x above.
 SuperLU's and PyAMG's C/C++ allocations are not traced; their models are
-rough (nnz and fill-in counts).
+rough (nnz and fill-in counts). ``reports.resources.elliptic_bytes`` adds
+the problem's arrays and the reference solve's into the one estimate of a
+case, and compares it with what the process may allocate.
 """
 
 from __future__ import annotations
 
 import math
-import os
 
 MULTIGRID_FACTOR = 0.2
 """Residual reduction per cycle the multigrid family is expected to reach
@@ -138,18 +136,3 @@ def memory_bytes(method: str, dim: int, n: int, operator: str = "k",
     setup = 2 ** dim + (2 * dim + 1 if operator != "stencil" else 0)
     coarse = fraction * (3 ** dim + 3 + 2 ** dim)
     return int((3 + 4 + faces + setup + coarse + extra + 2) * points * word)
-
-
-def available_bytes() -> int | None:
-    """Bytes of memory available now, or None when the platform does not say."""
-    try:
-        with open("/proc/meminfo", encoding="ascii") as fh:
-            for line in fh:
-                if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024
-    except OSError:
-        pass
-    try:
-        return int(os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE"))
-    except (ValueError, OSError, AttributeError):
-        return None

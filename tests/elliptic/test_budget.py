@@ -5,7 +5,7 @@ import tracemalloc
 import pytest
 
 from problems.elliptic import PROBLEMS
-from reports.runners.elliptic import check_memory, memory_estimate
+from reports.resources import BASE_BYTES, check_elliptic_memory, elliptic_bytes
 from solvers.elliptic import budget, solve
 
 
@@ -51,13 +51,22 @@ def test_problem_estimate_bounds_the_build(name, n):
 
 def test_refusal_names_the_estimate():
     prob = PROBLEMS["poisson-2d"]
-    est = memory_estimate(prob, 4097, "multigrid")
-    assert est["total"] == est["problem"] + est["solver"] + est["reference"]
-    with pytest.raises(ValueError, match=r"needs about .* GiB .* has 0\.50 GiB available"):
-        check_memory(prob, 4097, "multigrid", available=2 ** 29)
-    assert check_memory(prob, 4097, "multigrid", available=2 ** 40) == est
+    est = elliptic_bytes(prob, 4097, "multigrid")
+    assert est["base"] == BASE_BYTES
+    assert est["total"] == est["base"] + est["problem"] + est["solver"] + est["reference"]
+    with pytest.raises(ValueError, match=r"needs about .* GiB .* 512 MiB is available here"):
+        check_elliptic_memory(prob, 4097, "multigrid", available=2 ** 29)
+    assert check_elliptic_memory(prob, 4097, "multigrid", available=2 ** 40) == est
 
 
-def test_available_memory_is_known_here():
-    avail = budget.available_bytes()
-    assert avail is None or avail > 0
+def test_a_sweep_case_is_checked_with_its_method_and_variant(monkeypatch):
+    """``check_spec`` (before a sweep starts) uses the same estimate, for variants too."""
+    import reports.resources as resources
+    from reports.store.cases import CaseSpec
+
+    monkeypatch.setattr(resources, "available_bytes", lambda: 2.0 ** 31)  # 1.2 GiB fit
+    resources.check_spec(CaseSpec("elliptic", "anisotropic@eps=1e-4", "mg-cg", 1025,
+                                  tol=1e-8))
+    with pytest.raises(ValueError, match="anisotropic@eps=1e-4 on 4097\\^2 points with mg-cg"):
+        resources.check_spec(CaseSpec("elliptic", "anisotropic@eps=1e-4", "mg-cg", 4097,  # 13 GiB
+                                      tol=1e-8))

@@ -103,8 +103,8 @@ def test_convergence_is_the_converge_study(tmp_path, capsys):
     (["elliptic", "rotated-anisotropic", "--n", "9", "--method", "jacobi"], "cannot solve"),
     (["elliptic", "periodic-2d-trig", "--n", "8", "--method", "mg-cg"], None),
     (["elliptic", "poisson-2d", "--n", "200001", "--method", "multigrid"],
-     "this machine has"),
-    (["elliptic", "poisson-3d", "--n", "3000", "--method", "cg"], "this machine has"),
+     "is available here"),
+    (["elliptic", "poisson-3d", "--n", "3000", "--method", "cg"], "is available here"),
     (["elliptic", "high-contrast", "--convergence"], "no exact continuous solution"),
 ])
 def test_bad_input_is_one_line_and_exit_2(argv, match, capsys):

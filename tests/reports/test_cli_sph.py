@@ -70,13 +70,22 @@ def test_exact_csv(capsys):
     (["run", "sod", "--resolution", "abc"], "invalid int"),
     (["exact", "sod", "--time", "-1"], "time"),
 ])
-def test_bad_input_is_one_line_exit_2(argv, fragment):
-    proc = subprocess.run([sys.executable, "-m", "reports.cli", *argv], cwd=ROOT,
-                          capture_output=True, text=True, timeout=120)
+def test_bad_input_is_one_line_exit_2(argv, fragment, capsys):
+    with pytest.raises(SystemExit) as exc:  # argparse refusals exit from the parser
+        raise SystemExit(main(argv))
+    assert exc.value.code == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1, lines
+    assert fragment in lines[0]
+
+
+def test_bad_input_in_a_real_process_is_one_line_without_traceback():
+    """The same promise end to end: a fresh interpreter, the real exit status."""
+    proc = subprocess.run([sys.executable, "-m", "reports.cli", "run", "sod", "--resolution",
+                           "-8"], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2, proc.stderr
     lines = proc.stderr.strip().splitlines()
-    assert len(lines) == 1, proc.stderr
-    assert fragment in lines[0]
+    assert len(lines) == 1 and "resolution" in lines[0], proc.stderr
     assert "Traceback" not in proc.stderr
 
 
@@ -91,3 +100,27 @@ def test_toro_cli_json_completes_with_named_status(k):
                                 "timestep-collapse", "smoothing-length-failure",
                                 "box-too-small", "max-steps"}
     assert proc.returncode == (0 if record["status"] == "ok" else 1)
+
+
+def test_run_validates_formulation_and_resolution_once(monkeypatch, capsys):
+    """The walk from the CLI to the compiled loops checks each input in one place, once."""
+    import problems.riemann as riemann
+    import solvers.sph.scheme as scheme
+
+    calls = {"formulation": 0, "resolution": 0}
+    # The memory estimate builds states at other (small) resolutions and reads the
+    # default scheme's neighbour number: only checks of the user's values count.
+    user = {"formulation": "pressure-energy", "resolution": 40}
+
+    def counting(name, fn):
+        def wrapped(*args, **kwargs):
+            calls[name] += args[0] == user[name]
+            return fn(*args, **kwargs)
+        return wrapped
+
+    monkeypatch.setattr(scheme, "get_formulation",
+                        counting("formulation", scheme.get_formulation))
+    monkeypatch.setattr(riemann, "resolution_int", counting("resolution", riemann.resolution_int))
+    assert main(["run", "sod", "--resolution", "40", "--t-end", "0.01", "--no-snapshot",
+                 "--formulation", "pressure-energy"]) == 0
+    assert calls == {"formulation": 1, "resolution": 1}
