@@ -154,11 +154,16 @@ def test_compile_time(benchmark):
 # (eps = 1e-3) at 1025^2, rtol
 # 1e-8, within 2x the time of Poisson at 1025^2 (test_multigrid_1025_rtol_1e8).
 
-def _issue12_problem(name, n):
+def _issue12_problem(name, n, method):
+    """The grid and its exact discrete solution, computed by another method than
+    ``method`` (beyond the direct size the reference is mg-cg, or multigrid for
+    mg-cg itself: ``problems.elliptic.discrete``)."""
     from problems.elliptic import PROBLEMS, exact_discrete
+    from problems.elliptic.discrete import exact_discrete_method
 
     p = PROBLEMS[name].build(n)
-    return p, exact_discrete(p)
+    ref = exact_discrete(p, avoid=method)
+    return p, ref, exact_discrete_method(p)
 
 
 def test_laplace_box_100_to_the_discrete_solution(benchmark):
@@ -187,13 +192,14 @@ def test_stiff_1025_rtol_1e8(benchmark, name, method):
     with the true error reached."""
     from solvers.elliptic import solve
 
-    p, ref = _issue12_problem(name, 1025)
+    p, ref, ref_method = _issue12_problem(name, 1025, method)
     solve(p, method, rtol=1e-8, maxiter=2)
     r = benchmark.pedantic(solve, args=(p, method), kwargs=dict(rtol=1e-8, reference=ref),
                            rounds=3, iterations=1)
     benchmark.extra_info.update(
         iterations=r.iterations, status=r.status, factor=r.factor,
-        true_error=r.true_error_max, coarsening=r.info.get("coarsening"),
+        true_error=r.true_error_max, reference=ref_method,
+        coarsening=r.info.get("coarsening"),
         cpu_s=cpu_seconds(lambda: solve(p, method, rtol=1e-8), 1))
     assert r.status in ("converged", "stagnated")
 
@@ -205,11 +211,11 @@ def test_pyamg_peer_1025(benchmark, name, method):
 
     if not peers.available():
         pytest.skip(peers.MISSING)
-    p, ref = _issue12_problem(name, 1025)
+    p, ref, ref_method = _issue12_problem(name, 1025, method)
     r = benchmark.pedantic(solve, args=(p, method), kwargs=dict(rtol=1e-8, reference=ref),
                            rounds=3, iterations=1)
-    benchmark.extra_info.update(iterations=r.iterations, status=r.status,
-                                true_error=r.true_error_max)
+    benchmark.extra_info.update(iterations=r.iterations, status=r.status, factor=r.factor,
+                                true_error=r.true_error_max, reference=ref_method)
 
 
 @pytest.mark.parametrize("coarsening", ["geometric", "galerkin"])
