@@ -12,9 +12,15 @@ of work or a swap storm that never ends.
   380/480/770 bytes in 1/2/3-d with the cubic spline at eta = 1.2), times
   ``HEADROOM`` for the pair list's spare capacity, rebuild temporaries and
   snapshot copies.
-* **Elliptic grids**: ``ELLIPTIC_ARRAYS`` float64 arrays of ``n^dim`` points
-  (source, iterate, exact solutions, residual, work arrays, multigrid
-  levels); the sparse direct solve adds its LU fill.
+* **Elliptic grids**: the one estimate of a case (:func:`elliptic_bytes`):
+  the problem's arrays (``problem.memory_bytes(n)``: source, boundary data,
+  exact solution, coefficients and the temporaries that build them), the
+  method's (``solvers.elliptic.budget.memory_bytes``: iterates, residuals,
+  work arrays, the multigrid hierarchy, SuperLU's fill, PyAMG's matrices) and
+  those of the exact discrete reference the runner scores against (the same
+  model for the method that computes it, plus its solution), and
+  ``BASE_BYTES``. The models were checked against tracemalloc peaks
+  (``tests/elliptic/test_budget.py``: never below the measured peak).
 
 The limit is the smallest of the memory available on the machine
 (``MemAvailable``), the cgroup's limit less its usage, and the address-space
@@ -40,7 +46,6 @@ BASE_BYTES = 400 * 2**20
 """Interpreter, numpy, numba and the compiled loops."""
 COUNT_MARGIN = 1.1
 """Extrapolated counts are raised by this factor (lower-order terms: the KH rows)."""
-ELLIPTIC_ARRAYS = 16
 LADDER = (8, 16, 32, 64, 128, 256)
 """Resolutions tried, smallest first, to find two that a problem accepts."""
 
@@ -162,25 +167,59 @@ def check_sph_memory(problem, resolution: int, neighbours: float | None = None) 
     return need
 
 
-def elliptic_bytes(dim: int, n: int, method: str | None = None) -> float:
-    """Bytes a solve on ``n`` points per side needs (module notes)."""
-    points = float(n) ** dim
-    need = BASE_BYTES + ELLIPTIC_ARRAYS * 8.0 * points
-    if method == "direct":  # sparse LU fill: nested-dissection orders of growth
-        fill = points * 30 * math.log2(max(points, 2)) if dim == 2 else 10 * points ** (4 / 3)
-        need += 12.0 * fill
-    return need
+def elliptic_bytes(problem, n: int, method: str, options: dict | None = None) -> dict:
+    """Bytes one elliptic case needs (module notes).
+
+    Parameters
+    ----------
+    problem : problems.elliptic.EllipticProblem or LaplaceBox
+        The catalogue problem (it knows its operator and the arrays it builds).
+    n : int
+        Points per side.
+    method : str
+        The elliptic method (``solvers.elliptic.methods.METHODS``).
+    options : dict, optional
+        Its options (``coarsening`` changes the multigrid hierarchy).
+
+    Returns
+    -------
+    dict
+        ``{"base", "problem", "solver", "reference", "total"}`` in bytes.
+    """
+    from problems.elliptic.discrete import reference_method
+    from solvers.elliptic import budget
+
+    options = options or {}
+    op = problem.operator
+    ref = reference_method(problem.dim, n, problem.bc, op == "one")
+    aniso = getattr(problem, "coefficient", "one") in ("anisotropic", "rotated")
+    out = {"base": float(BASE_BYTES),
+           "problem": float(problem.memory_bytes(n)),
+           "solver": float(budget.memory_bytes(method, problem.dim, n, op,
+                                               options.get("coarsening", "auto"),
+                                               problem.bc, aniso)),
+           "reference": float(budget.memory_bytes(ref, problem.dim, n, op, "auto",
+                                                  problem.bc, aniso)
+                              + 8.0 * float(n) ** problem.dim)}
+    out["total"] = sum(out.values())
+    return out
 
 
-def check_elliptic_memory(problem, n: int, method: str | None = None) -> float:
-    """Refuse (ValueError) a grid that would not fit; return its estimate in bytes."""
-    need = elliptic_bytes(problem.dim, n, method)
-    have = available_bytes()
-    if need > have:
-        what = f" with {method}" if method else ""
-        raise ValueError(f"{problem.name} on {n}^{problem.dim} points{what} needs about "
-                         f"{format_bytes(need)}; {format_bytes(have)} is available here")
-    return need
+def check_elliptic_memory(problem, n: int, method: str, options: dict | None = None,
+                          available: float | None = None) -> dict:
+    """Refuse (ValueError) an elliptic case that would not fit; return its estimate.
+
+    ``available`` overrides :func:`available_bytes` (tests).
+    """
+    est = elliptic_bytes(problem, n, method, options)
+    have = available_bytes() if available is None else available
+    if est["total"] > have:
+        raise ValueError(
+            f"{problem.name} on {n}^{problem.dim} points with {method} needs about "
+            f"{format_bytes(est['total'])} (problem {format_bytes(est['problem'])}, solver "
+            f"{format_bytes(est['solver'])}, exact reference "
+            f"{format_bytes(est['reference'])}); {format_bytes(have)} is available here")
+    return est
 
 
 def check_spec(spec) -> None:
@@ -195,9 +234,12 @@ def check_spec(spec) -> None:
         if problem.is_particle_problem:
             check_sph_memory(problem, spec.resolution)
     elif spec.kind == "elliptic":
+        from problems.elliptic import PROBLEMS
+        from solvers.elliptic.methods import METHODS
+
         try:
-            problem = get_problem(spec.problem)
+            problem = PROBLEMS.variant(spec.problem)  # a variant such as x@eps=1e-4 too
         except ValueError:
-            return
-        if problem.is_grid_problem:
+            return  # the runner records the unknown name as the case's error
+        if spec.method in METHODS:  # external solvers estimate nothing here
             check_elliptic_memory(problem, spec.resolution, spec.method)

@@ -33,7 +33,8 @@ def register(subparsers) -> None:
                           "hydroverify.sph_schemes")
     rep.add_argument("--elliptic-solver", default=None, metavar="NAME[,NAME]",
                      help="external elliptic solver(s) run beside ours in the elliptic "
-                          "studies (entry points: hydroverify.elliptic_solvers)")
+                          "studies, not the stiff-cases table (entry points: "
+                          "hydroverify.elliptic_solvers)")
     rep.add_argument("--no-stability", action="store_true",
                      help="skip the stability section (Sedov, Noh, Gresho, extreme states, "
                           "block time steps)")

@@ -88,7 +88,9 @@ def study_for(problem_name: str, methods, resolutions, kernel, tolerances, purpo
         if purpose == "tolerance" and len(sizes) != 1:
             raise ValueError("an elliptic work-precision sweep takes one grid size (--n N)")
         for n in sizes:
-            check_elliptic_memory(problem, n)  # before the grid is built
+            for m in chosen:
+                if m in METHODS:  # before the grid is built
+                    check_elliptic_memory(problem, n, m)
             problem.build(n)  # refuses a bad size before any work
         return Study("elliptic", problem.name, chosen, sizes, tuple(tols), purpose,
                      problem.name, externals=externals)

@@ -137,6 +137,9 @@ def test_report_adds_externals_to_the_default_studies():
     extended = with_externals(studies, f"{MOD}:sph_scheme", f"{MOD}:elliptic_solver")
     assert len(extended) == len(studies)
     for before, after in zip(studies, extended):
+        if before.kind == "stiff":  # the stiff-cases table: ours and PyAMG only
+            assert after is before
+            continue
         added = f"{MOD}:sph_scheme" if before.kind == "sph" else f"{MOD}:elliptic_solver"
         assert after.methods == (*before.methods, added)
         assert all(s.external for s in after.specs() if s.method == added)
