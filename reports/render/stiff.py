@@ -71,6 +71,9 @@ class StiffStudy:
                     pairs.append((p, m))
         return pairs, sorted(set(left_out))
 
+    def prepare(self, store) -> None:
+        """Nothing to set up before the sweep (the study protocol of ``reports.studies``)."""
+
     def specs(self) -> list[CaseSpec]:
         """One residual-rule case per applicable (problem, method)."""
         return [CaseSpec("elliptic", p, m, self.resolution, tol=self.tol)
