@@ -273,8 +273,12 @@ class SPHSimulation(ParticleOrder, ThreadChoice):
         """
         if not self._rho_bar.size:
             return self._rho
-        np.divide(self._y, np.maximum(e_state, 1e-300) ** (1.0 / self.gamma),
+        # A cold particle (A = 0) has y / A^(1/g) = 0/0; its limit for a locally
+        # uniform A is rho, which it takes (a pressureless collision heats from A = 0).
+        cold = ~(e_state > 0.0)
+        np.divide(self._y, np.where(cold, 1.0, e_state) ** (1.0 / self.gamma),
                   out=self._rho_bar)
+        self._rho_bar[cold] = self._rho[cold]
         return self._rho_bar
 
     def _end(self, half_dt: float, e_state: np.ndarray) -> None:

@@ -94,3 +94,20 @@ def test_pressure_entropy_rate_of_a_uses_rho_bar():
     assert np.any(du_visc > 0)
     implied = rho_bar ** (g - 1.0) * rates["de_dt"] / (g - 1.0)
     assert np.allclose(implied, du_visc, rtol=1e-12, atol=1e-14 * np.abs(du_visc).max())
+
+
+def test_pressure_entropy_heats_from_a_cold_start():
+    """A = 0 makes rho_bar = y / A^(1/g) a 0/0; converging cold streams must still heat
+    (finite, positive A where viscosity acts) instead of turning into NaN."""
+    n = 64
+    pos = lattice((n,), (0.0,), (1.0,))
+    x = pos[:, 0]
+    vel = np.where(x < 0.5, 1.0, -1.0)[:, None] * np.sin(2 * np.pi * x)[:, None] ** 2
+    ps = make_particle_set(pos, vel, np.full(n, 1.0 / n), np.zeros(n), np.full(n, 1.2 / n),
+                           (0.0,), (1.0,), (True,))
+    sim = SPHSimulation(ps, SchemeConfig(formulation="pressure-entropy"), 5.0 / 3.0)
+    assert sim.initialise() == "ok"
+    assert np.all(sim.e == 0.0)
+    for _ in range(20):
+        assert sim.step(dt_max=1e-3) == "ok"
+    assert np.all(np.isfinite(sim.e)) and np.all(sim.e >= 0.0) and sim.e.max() > 0.0
