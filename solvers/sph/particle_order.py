@@ -14,6 +14,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from solvers.sph.formulations import specific_internal_energy
+from solvers.sph.status import OK
+
 FIELDS = {
     "mass": "Particle masses.",
     "h": "Smoothing lengths.",
@@ -57,7 +60,7 @@ PRIVATE = ("_u_initial", "_h_guess", "_h_cap", "_rho_frozen", "_du_thermo", "_du
 
 
 class ParticleOrder:
-    """Mix-in: internal cell order with accessors in the caller's order."""
+    """Mix-in: internal cell order with accessors (fields, totals, rates) in the caller's order."""
 
     n: int
     dim: int
@@ -147,6 +150,38 @@ class ParticleOrder:
             "momentum": np.sum(m[:, None] * v, axis=0),
             "energy": energy,
         }
+
+    def rates(self) -> dict[str, np.ndarray]:
+        """Instantaneous rates at the current state (initialising if needed).
+
+        Returns
+        -------
+        dict
+            Copies: ``acceleration`` (N, dim); ``du_dt`` the specific
+            internal-energy rate implied by the formulation (reversible part
+            plus viscous heating; for entropy formulations the rate implied
+            by their own d rho/dt or d P/dt); ``du_visc_dt`` the viscous
+            heating alone; ``de_dt`` the rate of the evolved variable (u or
+            A); ``drho_dt`` the continuity rate.
+        """
+        if not self._initialised:
+            status = self.initialise()
+            if status != OK:
+                raise ValueError(f"cannot evaluate rates: initial state is {status}")
+        return {
+            "acceleration": self._original(self._acc[:, : self.dim]),
+            "du_dt": self._original(self._du_dt),
+            "du_visc_dt": self._original(self._du_visc / self._mass),
+            "de_dt": self._original(self._de_dt),
+            "drho_dt": self._original(self._drho_dt),
+        }
+
+    def internal_energy(self) -> np.ndarray:
+        """Specific internal energy implied by the formulation's state (a new array)."""
+        out = np.empty(self.n)
+        specific_internal_energy(self.smooth_pressure, self.evolve_entropy, self.gamma,
+                                 self._e, self._rho, self._y, out)
+        return self._original(out)
 
     def _internal(self, mask: np.ndarray) -> np.ndarray:
         """A per-particle array given in the caller's order, in internal order."""

@@ -25,11 +25,7 @@ from solvers.sph import density as _density
 from solvers.sph.cells import cell_order
 from solvers.sph.conductivity import DECAY, laplacian_u, update_alpha_u
 from solvers.sph.forces import compute_forces
-from solvers.sph.formulations import (
-    evolved_from_internal_energy,
-    particle_weights,
-    specific_internal_energy,
-)
+from solvers.sph.formulations import evolved_from_internal_energy, particle_weights
 from solvers.sph.integrator import (
     HEALTH_NEGATIVE_ENERGY,
     HEALTH_NEGATIVE_PRESSURE,
@@ -421,36 +417,3 @@ class SPHSimulation(ParticleOrder, ThreadChoice):
         self._weights()
         with self._threads():
             return self._density(predicted=False, extrapolate=False)
-
-    # ------------------------------------------------------------- diagnostics
-    def rates(self) -> dict[str, np.ndarray]:
-        """Instantaneous rates at the current state (initialising if needed).
-
-        Returns
-        -------
-        dict
-            Copies: ``acceleration`` (N, dim); ``du_dt`` the specific
-            internal-energy rate implied by the formulation (reversible part
-            plus viscous heating; for entropy formulations the rate implied
-            by their own d rho/dt or d P/dt); ``du_visc_dt`` the viscous
-            heating alone; ``de_dt`` the rate of the evolved variable (u or
-            A); ``drho_dt`` the continuity rate.
-        """
-        if not self._initialised:
-            status = self.initialise()
-            if status != OK:
-                raise ValueError(f"cannot evaluate rates: initial state is {status}")
-        return {
-            "acceleration": self._original(self._acc[:, : self.dim]),
-            "du_dt": self._original(self._du_dt),
-            "du_visc_dt": self._original(self._du_visc / self._mass),
-            "de_dt": self._original(self._de_dt),
-            "drho_dt": self._original(self._drho_dt),
-        }
-
-    def internal_energy(self) -> np.ndarray:
-        """Specific internal energy implied by the formulation's state (a new array)."""
-        out = np.empty(self.n)
-        specific_internal_energy(self.smooth_pressure, self.evolve_entropy, self.gamma,
-                                 self._e, self._rho, self._y, out)
-        return self._original(out)
