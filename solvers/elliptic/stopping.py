@@ -43,8 +43,9 @@ multigrid). From it:
   for the step rule), at least ``MIN_MAXITER``, at most ``MAXITER_CAP``;
 * **window** ``W = max(MIN_WINDOW, ceil(PATIENCE * per_decade))`` iterations, in
   which a method running at its expected rate reduces the residual about
-  threefold (``CG_PATIENCE`` for the conjugate-gradient family, whose
-  residual is not monotone).
+  threefold (``CG_PATIENCE`` for the conjugate-gradient family and
+  ``SOR_PATIENCE`` for over-relaxed sweeps, whose residuals are not
+  monotone).
 
 A run ends with status
 
@@ -52,9 +53,10 @@ A run ends with status
 * ``maxiter``: the budget ran out (reason ``"maxiter reached"``);
 * ``stagnated``: the smallest residual so far fell by less than
   ``STAGNATION_REDUCTION`` (1 %) over the last ``W`` iterations, or (residual
-  rule) at the factor measured over the last ``W`` iterations the tolerance
-  would need more iterations than ``maxiter`` leaves, so the remaining budget
-  is not spent on a run that cannot converge;
+  rule) at the factor measured over a trailing window (``REACH_FRACTION``;
+  the faster of the running minimum's and the residual's own factor) the
+  tolerance would need more iterations than ``maxiter`` leaves, so the
+  remaining budget is not spent on a run that cannot converge;
 * ``diverged``: the residual is not finite or exceeds ``DIVERGENCE_GROWTH``
   times ``max(||r_0||, ||f||)`` (``CG_DIVERGENCE_GROWTH`` for the
   conjugate-gradient family, whose residual may legitimately grow).
@@ -106,6 +108,12 @@ CG_PATIENCE = 2.0
 """The CG residual is not monotone: on the model problem with a smooth source it
 first grows (6x at 65^2, 18x at 257^2) and falls back below ``||r_0||`` only
 after ~0.9 x the expected iterations per decade, so CG's window is longer."""
+SOR_PATIENCE = 3.0
+"""Over-relaxed sweeps (``omega > 1``) are not monotone either: at the optimal
+omega the residual of the many-mode Poisson problem first grows (2.2x, 3.0x,
+4.2x at 129^2, 257^2, 513^2) and falls back below ``||r_0||`` after 0.63,
+0.82, 1.06 x the expected iterations per decade (29, 77, 199 sweeps); the
+window is three of those."""
 
 @dataclass(frozen=True)
 class StoppingRule:
@@ -220,8 +228,8 @@ class Monitor:
         self.div_limit = self.growth * max(r0, bnorm, 1e-300)
         self.threshold = thr
         self.watch = int(rule.kind in ("residual", "step"))
-        self.ring = np.full(self.window, np.inf)
-        self.state = np.array([np.inf, np.nan])
+        self.ring = np.full((2, self.window), np.inf)
+        self.state = np.array([np.inf, np.nan, np.nan])
         self.last_code = progress(self.ring, self.state, 0, float(r0), self.window,
                                   self.lag, self.div_limit, self.threshold, rule.maxiter,
                                   self.watch, STAGNATION_REDUCTION)
@@ -273,9 +281,7 @@ class Monitor:
                     f"{STAGNATION_REDUCTION:.0%} over the last {self.window} iterations "
                     f"(||r||/||f|| = {rel:.2e})")
         best = self.state[0]
-        ring = np.sort(self.ring[np.isfinite(self.ring)])
-        back = ring[min(self.lag, ring.size - 1)] if ring.size else best
-        rate = (best / back) ** (1.0 / self.lag) if back > 0 else float("nan")
+        rate = float(self.state[2])
         if not 0 < rate < 1:
             return (f"stagnated: no reduction of the residual over the last {self.lag} "
                     f"iterations (||r||/||f|| = {rel:.2e})")

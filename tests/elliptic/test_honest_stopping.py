@@ -25,7 +25,7 @@ ITER = sorted(m for m in ITERATIVE if m not in PEERS or available())
 def test_progress_core():
     """The compiled test on synthetic histories: stagnation, divergence, reach."""
     def run(seq, window=5, threshold=0.0, maxiter=10**6, watch=1, lag=None):
-        ring, state = np.full(window, np.inf), np.array([np.inf, np.nan])
+        ring, state = np.full((2, window), np.inf), np.array([np.inf, np.nan, np.nan])
         for it, r in enumerate(seq):
             code = progress(ring, state, it, r, window, lag or window, 1e4 * seq[0],
                             threshold, maxiter, watch, STAGNATION_REDUCTION)
@@ -39,10 +39,15 @@ def test_progress_core():
     slow = [0.99 ** k for k in range(100)]                 # 1%/iteration: fine per window
     assert run(slow) == (None, 0)
     # ... but 1e-12 needs ~2750 iterations at that rate: out of reach of maxiter 100
-    assert run(slow, threshold=1e-12, maxiter=100) == (5, 3)
-    # the projection over a shorter trailing lag decides sooner
-    assert run(slow, window=20, threshold=1e-12, maxiter=100, lag=4) == (4, 3)
+    assert run(slow, threshold=1e-12, maxiter=100) == (6, 3)
+    # the projection over a shorter trailing lag decides sooner (never from r_0)
+    assert run(slow, window=20, threshold=1e-12, maxiter=100, lag=4) == (5, 3)
     assert run([1.0] * 20, watch=0) == (None, 0)           # iteration rule: no stagnation
+    # a transient growth (as of SOR or red-black sweeps): the running minimum stands
+    # still at r_0 while the residual falls back; the residual's own factor decides
+    bump = [1.0] + [2.0 * 0.9 ** k for k in range(60)]
+    assert run(bump, window=20, threshold=1e-6, maxiter=1000, lag=4) == (None, 0)
+    assert run([1.0] + [2.0] * 30, window=20, threshold=1e-6, maxiter=1000, lag=4) == (5, 3)
 
 
 @pytest.mark.parametrize("method", ITER)
@@ -147,3 +152,16 @@ def test_factor_is_the_measured_mean_reduction(method):
     r = solve(p, method, rtol=1e-8)
     h = r.residual_history
     assert r.factor == pytest.approx((h[-1] / h[0]) ** (1 / r.iterations), rel=1e-9)
+
+
+@pytest.mark.parametrize("method,n", [("sor", 129), ("sor", 257), ("red-black", 129)])
+def test_non_monotone_sweeps_are_not_cut_short(method, n):
+    """SOR at the optimal omega and red-black Gauss-Seidel first raise the residual
+    of the many-mode Poisson problem (2.2x-3x and 1.4x) and need 29-77 and 453
+    sweeps to bring it back below ||r_0||: they converge, and are not reported as
+    stagnated in that transient (they were, after 10 and 95 sweeps)."""
+    p = PROBLEMS["poisson-2d"].build(n)
+    r = solve(p, method, rtol=1e-6)
+    assert r.status == "converged", (r.iterations, r.stop_reason)
+    assert r.residual_history.max() > 1.3 * r.residual_history[0]  # the transient
+

@@ -42,7 +42,7 @@ from ..common import check_parallel, finish, prepare
 from ..grid import GridProblem, SolveResult
 from ..operators import PARALLEL_MIN_POINTS, residual_norm, source_norm
 from ..stencil import kernel_faces
-from ..stopping import REASON_MAXITER, make_rule
+from ..stopping import PATIENCE, REASON_MAXITER, SOR_PATIENCE, make_rule
 from . import kernels2d, kernels3d
 
 METHOD_FLAGS = {"jacobi": 0, "gauss-seidel": 1, "sor": 1, "red-black": 2}
@@ -151,7 +151,8 @@ def _relax(name, problem, rule, x0, omega, remove_mean, parallel):
     kf, has_k = kernel_faces(problem)
     bnorm = source_norm(problem)
     mon = rule.monitor(per_decade(name, problem, omega), bnorm,
-                       residual_norm(problem, u, f))
+                       residual_norm(problem, u, f),
+                       patience=SOR_PATIENCE if omega > 1.0 else PATIENCE)
     rule = mon.rule
     thr = rule.threshold(bnorm) if rule.kind == "residual" else 0.0
     par = (problem.f.size >= PARALLEL_MIN_POINTS) if parallel is None else parallel
