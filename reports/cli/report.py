@@ -43,7 +43,8 @@ def register(subparsers) -> None:
                       help="step-cost JSON (python -m benchmarks.sph_scaling --json FILE) "
                       "for the performance section instead of the quick sweep")
     perf.add_argument("--no-performance", action="store_true",
-                      help="skip the performance section (and its quick sweep)")
+                      help="skip the performance section (and its quick sweep; a "
+                      "--sweep report has none unless --performance FILE)")
     rep.set_defaults(func=cmd_report)
 
 
@@ -68,7 +69,9 @@ def cmd_report(args) -> int:
         raise ValueError(f"--from-benchmarks: no such file {args.from_benchmarks!r}")
     if args.performance and not Path(args.performance).is_file():
         raise ValueError(f"--performance: no such file {args.performance!r}")
-    performance = False if args.no_performance else (args.performance or True)
+    # A --sweep report holds the user's cases only: no SPH step-cost sweep unless a
+    # saved one is named (--performance FILE).
+    performance = False if args.no_performance else (args.performance or not args.sweep)
     index = build_report(studies, out, workers=args.workers, scheduler=args.scheduler,
                          benchmarks=args.from_benchmarks, notes=notes,
                          progress=not args.no_progress, retry_failed=args.retry_failed,
