@@ -23,17 +23,8 @@ import math
 
 import numpy as np
 
+from reference.checks import positive
 from reference.sedov import RadialSolution
-
-
-def _positive(value, what: str) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{what} must be a finite number > 0; got {value!r}") from exc
-    if not (math.isfinite(v) and v > 0.0):
-        raise ValueError(f"{what} must be a finite number > 0; got {value!r}")
-    return v
 
 
 class NohSolution:
@@ -56,8 +47,8 @@ class NohSolution:
         if not (math.isfinite(g) and g > 1.0):
             raise ValueError(f"gamma must be finite and > 1; got {gamma!r}")
         self.dim, self.gamma = int(dim), g
-        self.rho0 = _positive(rho0, "rho0")
-        self.u0 = _positive(u0, "u0")
+        self.rho0 = positive(rho0, "rho0")
+        self.u0 = positive(u0, "u0")
         self.shock_speed = 0.5 * (g - 1.0) * self.u0
         self.rho_post = self.rho0 * ((g + 1.0) / (g - 1.0)) ** self.dim
         self.p_post = 0.5 * (g - 1.0) * self.rho_post * self.u0 ** 2

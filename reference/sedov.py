@@ -56,6 +56,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from reference.checks import positive
+
 SIGMA = {1: 2.0, 2: 2.0 * math.pi, 3: 4.0 * math.pi}
 """Surface factor of the volume element sigma_j r^(j-1) dr (planar: both sides)."""
 
@@ -73,16 +75,6 @@ class RadialSolution:
     velocity: np.ndarray
     pressure: np.ndarray
     internal_energy: np.ndarray
-
-
-def _check_positive(value, what: str) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{what} must be a finite number > 0; got {value!r}") from exc
-    if not (math.isfinite(v) and v > 0.0):
-        raise ValueError(f"{what} must be a finite number > 0; got {value!r}")
-    return v
 
 
 class SedovSolution:
@@ -119,8 +111,8 @@ class SedovSolution:
             raise ValueError(f"gamma must be a number in (1, 2) for the Sedov solution "
                              f"(gamma = 2 is singular); got {gamma!r}")
         self.dim, self.gamma = int(dim), g
-        self.energy = _check_positive(energy, "energy")
-        self.rho0 = _check_positive(rho0, "rho0")
+        self.energy = positive(energy, "energy")
+        self.rho0 = positive(rho0, "rho0")
         pa = float(p_ambient)
         if not (math.isfinite(pa) and pa >= 0.0):
             raise ValueError(f"p_ambient must be a finite number >= 0; got {p_ambient!r}")
