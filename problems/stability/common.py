@@ -28,6 +28,8 @@ import numpy as np
 SHOCK_PEAK_FRACTION = 0.25
 """A shock is located only where the binned peak exceeds the density ahead of the
 shock by at least this fraction of the exact jump."""
+BIN_FRACTION = 0.5
+"""Radial bin width of the blast and implosion profiles, in lattice spacings."""
 
 
 def centred_lattice(n: int, dim: int, extent: float, shape: str = "box") -> np.ndarray:

@@ -47,7 +47,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from problems.base import Problem, positive, resolution_int, validate_seed
-from problems.riemann import RiemannProblem
+from problems.riemann import SHOCK_PHYSICS, RiemannProblem
 from problems.riemann_states import SOD
 from reference.riemann import RiemannSolution
 from reference.riemann_star import validate_gamma, validate_state
@@ -58,7 +58,6 @@ TUBE_TOLERANCE = 0.1
 CONTACT_TOLERANCE = 0.1
 """Stated bound on pressure_L1_rel for the 1e3 contact (10 % of P)."""
 AUTO_T_END_FRACTION = 0.8
-SHOCK_PHYSICS = frozenset({"hydro", "viscosity"})
 
 
 @dataclass(frozen=True)

@@ -39,8 +39,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from problems.base import Problem, positive, resolution_int, validate_gamma, validate_seed
+from problems.riemann import SHOCK_PHYSICS
 from problems.riemann_tube import BAND_REACH_SPACINGS
 from problems.stability.common import (
+    BIN_FRACTION,
     RadialReference,
     centred_lattice,
     locate_shock,
@@ -50,8 +52,6 @@ from problems.stability.common import (
 from reference.noh import NohSolution
 from solvers.sph.state import ParticleSet
 
-SHOCK_PHYSICS = frozenset({"hydro", "viscosity"})
-BIN_FRACTION = 0.5
 PLATEAU_OUTER = 0.8
 """The post-shock plateau is measured inside this fraction of R_exact."""
 ACCEPTANCE = {"shock_radius": 0.1, "post_shock_density": 0.25, "energy_drift": 0.01}

@@ -41,7 +41,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from problems.base import Problem, positive, resolution_int, validate_gamma, validate_seed
+from problems.riemann import SHOCK_PHYSICS
 from problems.stability.common import (
+    BIN_FRACTION,
     RadialReference,
     centred_lattice,
     deposit_weights,
@@ -52,11 +54,8 @@ from problems.stability.common import (
 from reference.sedov import GAMMA_RANGE, SedovSolution
 from solvers.sph.state import ParticleSet
 
-SHOCK_PHYSICS = frozenset({"hydro", "viscosity"})
 SCORED_RADIUS = 1.25
 """Field errors are taken over the particles inside this multiple of R_exact."""
-BIN_FRACTION = 0.5
-"""Radial bin width in lattice spacings."""
 ACCEPTANCE = {"shock_radius": 0.05, "peak_density": 0.5, "energy_drift": 0.01}
 """Stated bounds of a correct run: shock within 5 % of R_exact; peak within a
 factor 2 of the strong-shock compression (SPH smooths the thin shell); total
