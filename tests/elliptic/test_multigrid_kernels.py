@@ -162,6 +162,23 @@ def test_restriction_is_weighted_adjoint_of_prolongation(dim, bc, nc):
     assert lhs == pytest.approx(rhs, rel=1e-12)
 
 
+def _assert_symmetric_negative(prec, shape, w, bc, rng) -> None:
+    """<z1, r2>_w = <r1, z2>_w for z = prec(r), and <z1, r1>_w < 0 (the sign of L^-1:
+    negative definite on the compatible subspace)."""
+    def rand_rhs():
+        r = rng.standard_normal(shape) * (w > 0)
+        if bc != "dirichlet":
+            r -= np.sum(w * r) / np.sum(w)
+        return r
+
+    r1, r2 = rand_rhs(), rand_rhs()
+    z1, z2 = prec(r1).copy(), prec(r2).copy()
+    assert np.sum(w * z1 * r2) == pytest.approx(np.sum(w * r1 * z2), rel=1e-10)
+    if bc != "dirichlet":
+        z1 -= np.sum(w * z1) / np.sum(w)
+    assert np.sum(w * z1 * r1) < 0
+
+
 def _weights(n, dim, bc):
     zeros = np.zeros((n,) * dim)
     return GridProblem(f=zeros, h=1.0, bc=bc,
@@ -176,20 +193,7 @@ def test_vcycle_preconditioner_is_symmetric_and_definite(dim, bc, n, kind):
     w = p.weights()
     prec = VCyclePreconditioner(p, 1, 1)
 
-    def rand_rhs():
-        r = rng.standard_normal(p.f.shape) * (w > 0)
-        if bc != "dirichlet":
-            r -= np.sum(w * r) / np.sum(w)
-        return r
-
-    r1, r2 = rand_rhs(), rand_rhs()
-    z1, z2 = prec(r1).copy(), prec(r2).copy()
-    a, b = np.sum(w * z1 * r2), np.sum(w * r1 * z2)
-    assert a == pytest.approx(b, rel=1e-10)
-    # Same sign as L^{-1}: negative definite on the compatible subspace.
-    if bc != "dirichlet":
-        z1 -= np.sum(w * z1) / np.sum(w)
-    assert np.sum(w * z1 * r1) < 0
+    _assert_symmetric_negative(prec, p.f.shape, w, bc, rng)
 
 
 GALERKIN_CASES = [(2, "dirichlet", 20, "iso"), (2, "dirichlet", 19, "aniso"),
@@ -213,16 +217,4 @@ def test_galerkin_preconditioner_is_symmetric_and_definite(dim, bc, n, kind, pat
     prec = VCyclePreconditioner(p, 2, 2, False, path, smoother, cycle_kind)
     assert len(prec.levels) > 1
 
-    def rand_rhs():
-        r = rng.standard_normal(p.f.shape) * (w > 0)
-        if bc != "dirichlet":
-            r -= np.sum(w * r) / np.sum(w)
-        return r
-
-    r1, r2 = rand_rhs(), rand_rhs()
-    z1, z2 = prec(r1).copy(), prec(r2).copy()
-    a, b = np.sum(w * z1 * r2), np.sum(w * r1 * z2)
-    assert a == pytest.approx(b, rel=1e-10)
-    if bc != "dirichlet":
-        z1 -= np.sum(w * z1) / np.sum(w)
-    assert np.sum(w * z1 * r1) < 0
+    _assert_symmetric_negative(prec, p.f.shape, w, bc, rng)
