@@ -41,8 +41,11 @@ Galerkin product (``stencil2d.galerkin``, ``stencil3d.galerkin``)
 ------------------------------------------------------------------
 The coarse operator is ``P^T A P`` on the coarse unknowns: a symmetric
 3^dim-point stencil (9 in 2-d, 27 in 3-d), whatever the fine stencil. The
-kernels walk small per-axis tables (:func:`product_tables`) instead of
-testing C/F kinds and wrap-around in their inner loops.
+kernels compute each fine row of ``A P`` once (3^dim values, on the coarse
+nodes around the fine node's "-" parents) and gather ``P^T`` of those rows
+per coarse node, so that the work per fine node does not grow with its
+number of parents. They walk small per-axis tables (:func:`fine_tables`)
+instead of testing C/F kinds and wrap-around in their inner loops.
 """
 
 # ruff: noqa: E741 - index names follow the notation: fine (i, j, l), coarse (I, J, L)
@@ -147,51 +150,45 @@ def split_axis(n: int, bc: str, coarsen: bool) -> AxisSplit:
         raise AssertionError("C/F splitting left an F node without C neighbours")
     sup = np.zeros((nc, 3), dtype=np.int64)
     supb = np.zeros((nc, 3), dtype=np.int64)
-    supn = np.ones(nc, dtype=np.int64)
     sup[:, 0] = fine_of
-    for f in np.flatnonzero(~is_c):
-        for parent, bit in ((pm[f], 0), (pp[f], 1)):
-            k = supn[parent]
-            sup[parent, k], supb[parent, k] = f, bit
-            supn[parent] += 1
-    return AxisSplit(nc, (~is_c).astype(np.int64), pm, pp, sup, supb, supn)
+    # Each coarse node's F children in the order (F node ascending, "-" parent
+    # before "+"): a stable sort of the (parent, child, bit) list by parent.
+    f = np.flatnonzero(~is_c)
+    parent = np.stack([pm[f], pp[f]], axis=1).ravel()
+    child = np.repeat(f, 2)
+    bit = np.tile(np.array([0, 1], dtype=np.int64), f.size)
+    order = np.argsort(parent, kind="stable")
+    parent, child, bit = parent[order], child[order], bit[order]
+    counts = np.bincount(parent, minlength=nc)
+    if counts.max(initial=0) > 2:
+        raise AssertionError("C/F splitting gave a coarse node more than two F children")
+    slot = 1 + np.arange(parent.size) - np.repeat(np.cumsum(counts) - counts, counts)
+    sup[parent, slot] = child
+    supb[parent, slot] = bit
+    return AxisSplit(nc, (~is_c).astype(np.int64), pm, pp, sup, supb, 1 + counts)
 
 
-def pack(rows, width, dtype=np.int64) -> np.ndarray:
-    """Stack 1-d arrays (or rows of 2-d arrays) of different lengths, zero padded."""
-    rows = [np.asarray(r) for r in rows]
-    out = np.zeros((len(rows), width) + rows[0].shape[1:], dtype=dtype)
-    for a, r in enumerate(rows):
-        out[a, :r.shape[0]] = r
-    return out
-
-
-def product_tables(sp: AxisSplit, n: int, bc: str) -> tuple[np.ndarray, ...]:
+def fine_tables(sp: AxisSplit, n: int, bc: str) -> tuple[np.ndarray, ...]:
     """Per-axis tables of the Galerkin product (``P^T A P`` kernels).
 
-    For coarse node ``I``, support slot ``a`` (fine node ``p = sup[I, a]``)
-    and stencil step ``o`` in (-1, 0, 1): ``tq[I, a, o+1]`` is the fine node
-    ``q = p + o`` and its ``tn[I, a, o+1]`` (1 or 2) coarse parents lie at
-    coarse offset ``td[I, a, o+1, k] - 1`` from ``I`` with parent bit
-    ``te[I, a, o+1, k]``.
+    For fine node ``i`` and stencil step ``o`` in (-1, 0, 1): ``nb[i, o+1]`` is
+    the neighbour ``q = i + o`` and ``rel[i, o+1, k] - 1`` the offset of its
+    parent ``k`` (bit ``k``) from the "-" parent of ``i``, in -1..1 (periodic
+    offsets wrapped). A C node has one parent: its ``k = 1`` entry is 1 (a
+    valid index) and its weights on that corner are zero.
     """
-    nc = sp.nc
     _, _, im, ip = axis_maps(n, bc)
-    p = sp.sup  # (nc, 3); slots beyond supn are unused (their entries stay valid)
-    q = np.stack([im[p], p, ip[p]], axis=2)  # (nc, 3, 3)
-    tn = 1 + sp.kind[q]
-    I = np.arange(nc)[:, None, None]
-    d = np.stack([sp.pm[q] - I, sp.pp[q] - I], axis=3)
+    i = np.arange(n, dtype=np.int64)
+    q = np.stack([im, i, ip], axis=1)  # (n, 3)
+    nq = 1 + sp.kind[q]
+    d = np.stack([sp.pm[q], sp.pp[q]], axis=2) - sp.pm[:, None, None]
     if bc == "periodic":
-        d = np.where(d > 1, d - nc, np.where(d < -1, d + nc, d))
-    used = (np.arange(3)[None, :, None, None] < sp.supn[:, None, None, None]) & \
-        (np.arange(2)[None, None, None, :] < tn[..., None])
+        d = np.where(d > 1, d - sp.nc, np.where(d < -1, d + sp.nc, d))
+    used = np.arange(2)[None, None, :] < nq[..., None]
     if np.any(np.abs(d[used]) > 1):
         raise AssertionError("Galerkin product: parent beyond the coarse neighbourhood")
-    td = np.where(used, d + 1, 1).astype(np.int64)
-    te = np.broadcast_to(np.array([0, 1], dtype=np.int64), td.shape).copy()
-    return (np.ascontiguousarray(q), np.ascontiguousarray(tn), np.ascontiguousarray(td),
-            te)
+    rel = np.where(used, d + 1, 1).astype(np.int64)
+    return np.ascontiguousarray(q), rel
 
 
 def zero_outside(Pw: np.ndarray, splits, coarse_ranges) -> None:
@@ -200,23 +197,24 @@ def zero_outside(Pw: np.ndarray, splits, coarse_ranges) -> None:
     dim = len(splits)
     for a, (sp, (lo, hi)) in enumerate(zip(splits, coarse_ranges)):
         for bit, parent in ((0, sp.pm), (1, sp.pp)):
-            keep = ((parent >= lo) & (parent < hi)).astype(float)
-            if keep.all():
+            outside = np.flatnonzero((parent < lo) | (parent >= hi))
+            if outside.size == 0:
                 continue
-            shape = [1] * dim
-            shape[a] = keep.size
+            index = [slice(None)] * dim
+            index[a] = outside
             for c in range(2 ** dim):
                 if (c >> (dim - 1 - a)) & 1 == bit:
-                    Pw[c] *= keep.reshape(shape)
+                    Pw[c][tuple(index)] = 0.0
 
 
 def axis_strengths(S: np.ndarray, off: np.ndarray, dim: int, inner: tuple) -> np.ndarray:
     """Mean absolute coupling of the unknowns along each axis (``inner``: their slice)."""
     out = np.zeros(dim)
+    planes = np.abs(S[(slice(None),) + tuple(inner)])
     for s in range(S.shape[0]):
         if not off[s].any():
             continue
-        m = float(np.mean(np.abs(S[s][inner])))
+        m = float(planes[s].mean())
         for a in range(dim):
             if off[s, a]:
                 out[a] += m

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 
 from ..grid import GridProblem
@@ -117,7 +118,10 @@ class Transfer:
         self.fine_bounds = [b for r in fine.ranges for b in r]
         self.coarse_bounds = [b for r in coarse.ranges for b in r]
         self.parents = [a for s in splits for a in (s.pm, s.pp)]
-        self.support = [a for s in splits for a in (s.sup, s.supb, s.supn)]
+        # P^T gathers fine rows (planes) per coarse row and scatters along the
+        # other axes to the parents.
+        self.row_support = [splits[0].sup, splits[0].supb, splits[0].supn]
+        self.fine_inner = [b for r in fine.ranges[1:] for b in r]
         if weights is None:
             weights = [np.ones(n) for n in fine.shape]
         self.weights = weights
@@ -126,8 +130,8 @@ class Transfer:
     def restrict(self, r: np.ndarray, fc: np.ndarray) -> None:
         """``fc = P^T (w r)`` on the coarse unknowns."""
         kern = s2.restrict if self.dim == 2 else s3.restrict
-        kern(r, fc, self.Pw, *self.weights, *self.support, *self.coarse_bounds,
-             self.par_coarse)
+        kern(r, fc, self.Pw, *self.weights, *self.row_support, *self.parents[2:],
+             *self.fine_inner, *self.coarse_bounds, self.par_coarse)
 
     def prolong(self, ec: np.ndarray, u: np.ndarray, add: bool) -> None:
         """``u += P ec`` (``add``) or ``u = P ec`` on the fine unknowns."""
@@ -213,10 +217,13 @@ def _coarsen(S, off, shape, bc, dim, semi, fine, parallel, smoother, weights):
                           smoother=smoother)
     g.zero_outside(Pw, splits, coarse.ranges)
     support = [a for sp in splits for a in (sp.sup, sp.supb, sp.supn)]
-    tables = [t for sp, n in zip(splits, shape) for t in g.product_tables(sp, n, bc)]
+    tables = [t for sp, n in zip(splits, shape) for t in g.fine_tables(sp, n, bc)]
+    fine_inner = [b for r in fine.ranges[1:] for b in r]
     par = bool(parallel) and math.prod(cshape) >= PARALLEL_MIN_POINTS
     kern = k.galerkin_par if par else k.galerkin_ser
-    kern(S, off, Pw, *support, *tables, *[b for r in coarse.ranges for b in r], coarse.S)
+    nchunk = min(4 * numba.get_num_threads(), cshape[0]) if par else 1
+    kern(S, off, Pw, *support, *tables, *fine_inner,
+         *[b for r in coarse.ranges for b in r], nchunk, coarse.S)
     fine.transfer = Transfer(splits, Pw, fine, coarse, weights)
     return coarse
 

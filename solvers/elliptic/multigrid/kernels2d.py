@@ -9,7 +9,10 @@ Every kernel has two paths, chosen by a runtime flag so that each compiles once:
   neighbours ``im[i]``/``ip[i]`` and faces ``fm[i]``/``fp[i]``. One loop then
   serves Dirichlet (``im[i] = i-1``, unknowns ``1 .. n-2``), periodic (wrap,
   unknowns ``0 .. n-1``) and Neumann (mirror ghost ``u_{-1} = u_1``, both faces
-  of a boundary node are its one real face). Unknowns are ``lo .. hi-1``.
+  of a boundary node are its one real face). Unknowns are ``lo .. hi-1``;
+* ``general == 2``: Dirichlet with face coefficients, the general path with
+  direct indexing along the rows (``j - 1``, ``j + 1``: no map loads in the
+  inner loop), the same arithmetic in the same order.
 
 ``par = 1`` runs the row loop in parallel (``prange``); ``par = 0`` runs it
 serially, without the cost of a parallel region on small coarse grids. Each
@@ -38,6 +41,15 @@ def _row(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, i, colour, general):
     b = ip[i]
     fa = fm[i]
     fb = fp[i]
+    if general == 2:  # Dirichlet with coefficients: the maps are j - 1, j + 1, j
+        for j in range(lo + (i + lo + colour) % 2, hi, 2):
+            w0 = kx[fa, j]
+            w1 = kx[fb, j]
+            w2 = ky[i, j - 1]
+            w3 = ky[i, j]
+            u[i, j] = (w0 * u[a, j] + w1 * u[b, j] + w2 * u[i, j - 1] + w3 * u[i, j + 1]
+                       - h2 * f[i, j]) / (w0 + w1 + w2 + w3)
+        return
     for j in range(lo + (i + lo + colour) % 2, hi, 2):
         w0 = kx[fa, j]
         w1 = kx[fb, j]
@@ -106,6 +118,15 @@ def _res_row(u, f, r, kx, ky, im, ip, fm, fp, lo, hi, ih2, i, general):
     b = ip[i]
     fa = fm[i]
     fb = fp[i]
+    if general == 2:
+        for j in range(lo, hi):
+            uc = u[i, j]
+            lu = (kx[fa, j] * (u[a, j] - uc) + kx[fb, j] * (u[b, j] - uc)
+                  + ky[i, j - 1] * (u[i, j - 1] - uc) + ky[i, j] * (u[i, j + 1] - uc))
+            v = f[i, j] - ih2 * lu
+            r[i, j] = v
+            s += v * v
+        return s
     for j in range(lo, hi):
         uc = u[i, j]
         lu = (kx[fa, j] * (u[a, j] - uc) + kx[fb, j] * (u[b, j] - uc)

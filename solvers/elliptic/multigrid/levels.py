@@ -154,7 +154,8 @@ class Level(LevelInterface):
     faces : tuple of ndarray
         Face coefficients per axis (tiny dummies on the k = 1 Dirichlet path).
     general : int
-        0 for the Dirichlet k = 1 fast path, 1 otherwise.
+        0 for the Dirichlet k = 1 fast path, 2 for Dirichlet with coefficients
+        (direct neighbour indexing along the rows in 2-d), 1 otherwise.
     """
 
     def __init__(self, n, h, dim, bc, faces, parallel=False, u=None, f=None):
@@ -164,7 +165,7 @@ class Level(LevelInterface):
         self.f = np.zeros(shape) if f is None else f
         self.r = np.zeros(shape)
         self.lo, self.hi, self.im, self.ip, self.fm, self.fp = _axis_maps(n, bc)
-        self.general = int(faces is not None or bc != "dirichlet")
+        self.general = 1 if bc != "dirichlet" else (0 if faces is None else 2)
         self.par = int(bool(parallel) and n ** dim >= PARALLEL_MIN_POINTS)
         if faces is None:
             faces = np.ones((dim,) + (shape if self.general else (1,) * dim))

@@ -142,31 +142,35 @@ def jacobi_update(u, r, dinv, omega, lox, hix, loy, hiy, par) -> None:
 
 
 @njit(cache=True, inline="always")
-def _restrict_row(r, fc, Pw, wx, wy, supx, supbx, supnx, supy, supby, supny, loyc,
-                  hiyc, I):
+def _restrict_row(r, fc, Pw, wx, wy, supx, supbx, supnx, pmy, ppy, loy, hiy, loyc, hiyc,
+                  I):
     for J in range(loyc, hiyc):
-        s = 0.0
-        for a in range(supnx[I]):
-            i = supx[I, a]
-            bx = supbx[I, a] * 2
-            wi = wx[i]
-            for b in range(supny[J]):
-                j = supy[J, b]
-                s += Pw[bx + supby[J, b], i, j] * wi * wy[j] * r[i, j]
-        fc[I, J] = s
+        fc[I, J] = 0.0
+    for a in range(supnx[I]):
+        i = supx[I, a]
+        c = supbx[I, a] * 2
+        wi = wx[i]
+        # Each fine node of the row adds to its two y-parents (one, twice, for
+        # a C node: its second weight is zero); the coarse nodes beyond the
+        # unknowns get zero weights (galerkin.zero_outside).
+        for j in range(loy, hiy):
+            v = wi * wy[j] * r[i, j]
+            fc[I, pmy[j]] += Pw[c, i, j] * v
+            fc[I, ppy[j]] += Pw[c + 1, i, j] * v
 
 
 @njit(cache=True, parallel=True)
-def restrict(r, fc, Pw, wx, wy, supx, supbx, supnx, supy, supby, supny, loxc, hixc,
-             loyc, hiyc, par) -> None:
-    """``fc = P^T (w r)`` on the coarse unknowns (module notes)."""
+def restrict(r, fc, Pw, wx, wy, supx, supbx, supnx, pmy, ppy, loy, hiy, loxc, hixc, loyc,
+             hiyc, par) -> None:
+    """``fc = P^T (w r)`` on the coarse unknowns (module notes); ``loy .. hiy-1``
+    are the fine unknowns along y."""
     if par:
         for I in prange(loxc, hixc):
-            _restrict_row(r, fc, Pw, wx, wy, supx, supbx, supnx, supy, supby, supny,
+            _restrict_row(r, fc, Pw, wx, wy, supx, supbx, supnx, pmy, ppy, loy, hiy,
                           loyc, hiyc, I)
     else:
         for I in range(loxc, hixc):
-            _restrict_row(r, fc, Pw, wx, wy, supx, supbx, supnx, supy, supby, supny,
+            _restrict_row(r, fc, Pw, wx, wy, supx, supbx, supnx, pmy, ppy, loy, hiy,
                           loyc, hiyc, I)
 
 
@@ -271,34 +275,72 @@ def interp_weights(S, off, centre, kx, ky, imx, ipx, imy, ipy, lox, hix, loy, hi
                     Pw[2 + by, i, j] += fac * Pw[2, a, b]
 
 
-def _galerkin_py(S, off, Pw, supx, supbx, supnx, supy, supby, supny, tqx, tnx, tdx, tex,
-                 tqy, tny, tdy, tey, loxc, hixc, loyc, hiyc, Sc):
+@njit(cache=True)
+def _ap_row(S, off, Pw, nbx, relx, nby, rely, loy, hiy, i, B) -> None:
+    """``B[j, r]``: row ``p = (i, j)`` of ``A P`` on the coarse nodes around p's
+    "-" parents, ``r = (dx + 1) * 4 + dy + 1`` for offsets ``dx, dy`` in -1..1
+    (``galerkin.fine_tables``); the entries with ``dx`` or ``dy`` = 2 stay zero.
+
+    Every neighbour's four corner weights are used: those of a missing parent
+    are zero (and its ``rel`` a valid index), so the loop has no branches.
+    """
     ns = S.shape[0]
-    for I in prange(loxc, hixc):
-        for J in range(loyc, hiyc):
+    for j in range(loy, hiy):
+        b = B[j]
+        for r in range(16):
+            b[r] = 0.0
+        for s in range(ns):
+            av = S[s, i, j]
+            if av == 0.0:
+                continue
+            ox = off[s, 0] + 1
+            oy = off[s, 1] + 1
+            qx = nbx[i, ox]
+            qy = nby[j, oy]
+            x0 = relx[i, ox, 0] * 4
+            x1 = relx[i, ox, 1] * 4
+            y0 = rely[j, oy, 0]
+            y1 = rely[j, oy, 1]
+            b[x0 + y0] += av * Pw[0, qx, qy]
+            b[x0 + y1] += av * Pw[1, qx, qy]
+            b[x1 + y0] += av * Pw[2, qx, qy]
+            b[x1 + y1] += av * Pw[3, qx, qy]
+
+
+def _galerkin_py(S, off, Pw, supx, supbx, supnx, supy, supby, supny, nbx, relx, nby,
+                 rely, loy, hiy, loxc, hixc, loyc, hiyc, nchunk, Sc):
+    rows = hixc - loxc
+    ny = S.shape[2]
+    for c in prange(nchunk):
+        # Rows of A P are cached by fine row (a chunk walks them in order), so
+        # each is computed once per chunk however many coarse rows use it.
+        B = np.empty((4, ny, 16))
+        tag = np.full(4, -1, dtype=np.int64)
+        for I in range(loxc + (rows * c) // nchunk, loxc + (rows * (c + 1)) // nchunk):
             for a in range(supnx[I]):
-                px = supx[I, a]
-                bx = supbx[I, a] * 2
-                for b in range(supny[J]):
-                    py = supy[J, b]
-                    wi = Pw[bx + supby[J, b], px, py]
-                    if wi == 0.0:
-                        continue
-                    for s in range(ns):
-                        av = S[s, px, py]
-                        if av == 0.0:
+                i = supx[I, a]
+                bx = supbx[I, a]
+                slot = i % 4
+                if tag[slot] != i:
+                    _ap_row(S, off, Pw, nbx, relx, nby, rely, loy, hiy, i, B[slot])
+                    tag[slot] = i
+                Bi = B[slot]
+                for J in range(loyc, hiyc):
+                    for t in range(supny[J]):
+                        j = supy[J, t]
+                        by = supby[J, t]
+                        w = Pw[bx * 2 + by, i, j]
+                        if w == 0.0:
                             continue
-                        av *= wi
-                        ox = off[s, 0] + 1
-                        oy = off[s, 1] + 1
-                        qx = tqx[I, a, ox]
-                        qy = tqy[J, b, oy]
-                        for kx in range(tnx[I, a, ox]):
-                            dx = tdx[I, a, ox, kx] * 3
-                            ex = tex[I, a, ox, kx] * 2
-                            for ky in range(tny[J, b, oy]):
-                                Sc[dx + tdy[J, b, oy, ky], I, J] += (
-                                    av * Pw[ex + tey[J, b, oy, ky], qx, qy])
+                        # Entry (dx, dy) of C's stencil is B's (dx + bx, dy + by):
+                        # D - C = rel - bit (an F node's row lies on its parents'
+                        # side, so nothing is lost below dx + bx = 0).
+                        b = Bi[j]
+                        for dx in range(3):
+                            r = (dx + bx) * 4 + by
+                            Sc[dx * 3, I, J] += w * b[r]
+                            Sc[dx * 3 + 1, I, J] += w * b[r + 1]
+                            Sc[dx * 3 + 2, I, J] += w * b[r + 2]
 
 
 galerkin_par = njit(cache=True, parallel=True)(_galerkin_py)

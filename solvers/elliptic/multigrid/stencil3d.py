@@ -115,36 +115,40 @@ def jacobi_update(u, r, dinv, omega, lox, hix, loy, hiy, loz, hiz, par) -> None:
 
 
 @njit(cache=True, inline="always")
-def _restrict_plane(r, fc, Pw, wx, wy, wz, sx, sbx, snx, sy, sby, sny, sz, sbz, snz,
-                    loyc, hiyc, lozc, hizc, I):
+def _restrict_plane(r, fc, Pw, wx, wy, wz, sx, sbx, snx, pmy, ppy, pmz, ppz, loy, hiy,
+                    loz, hiz, loyc, hiyc, lozc, hizc, I):
     for J in range(loyc, hiyc):
         for L in range(lozc, hizc):
-            s = 0.0
-            for a in range(snx[I]):
-                i = sx[I, a]
-                bx = sbx[I, a] * 4
-                for b in range(sny[J]):
-                    j = sy[J, b]
-                    bxy = bx + sby[J, b] * 2
-                    wij = wx[i] * wy[j]
-                    for c in range(snz[L]):
-                        l = sz[L, c]
-                        s += Pw[bxy + sbz[L, c], i, j, l] * wij * wz[l] * r[i, j, l]
-            fc[I, J, L] = s
+            fc[I, J, L] = 0.0
+    for a in range(snx[I]):
+        i = sx[I, a]
+        c = sbx[I, a] * 4
+        for j in range(loy, hiy):
+            wij = wx[i] * wy[j]
+            A = pmy[j]
+            B = ppy[j]
+            for l in range(loz, hiz):
+                v = wij * wz[l] * r[i, j, l]
+                C = pmz[l]
+                D = ppz[l]
+                fc[I, A, C] += Pw[c, i, j, l] * v
+                fc[I, A, D] += Pw[c + 1, i, j, l] * v
+                fc[I, B, C] += Pw[c + 2, i, j, l] * v
+                fc[I, B, D] += Pw[c + 3, i, j, l] * v
 
 
 @njit(cache=True, parallel=True)
-def restrict(r, fc, Pw, wx, wy, wz, sx, sbx, snx, sy, sby, sny, sz, sbz, snz, loxc, hixc,
-             loyc, hiyc, lozc, hizc, par) -> None:
-    """``fc = P^T (w r)`` on the coarse unknowns."""
+def restrict(r, fc, Pw, wx, wy, wz, sx, sbx, snx, pmy, ppy, pmz, ppz, loy, hiy, loz, hiz,
+             loxc, hixc, loyc, hiyc, lozc, hizc, par) -> None:
+    """``fc = P^T (w r)`` on the coarse unknowns (the 2-d notes)."""
     if par:
         for I in prange(loxc, hixc):
-            _restrict_plane(r, fc, Pw, wx, wy, wz, sx, sbx, snx, sy, sby, sny, sz, sbz,
-                            snz, loyc, hiyc, lozc, hizc, I)
+            _restrict_plane(r, fc, Pw, wx, wy, wz, sx, sbx, snx, pmy, ppy, pmz, ppz, loy,
+                            hiy, loz, hiz, loyc, hiyc, lozc, hizc, I)
     else:
         for I in range(loxc, hixc):
-            _restrict_plane(r, fc, Pw, wx, wy, wz, sx, sbx, snx, sy, sby, sny, sz, sbz,
-                            snz, loyc, hiyc, lozc, hizc, I)
+            _restrict_plane(r, fc, Pw, wx, wy, wz, sx, sbx, snx, pmy, ppy, pmz, ppz, loy,
+                            hiy, loz, hiz, loyc, hiyc, lozc, hizc, I)
 
 
 @njit(cache=True, inline="always")
@@ -256,45 +260,74 @@ def interp_weights(S, off, kx, ky, kz, imx, ipx, imy, ipy, imz, ipz, lox, hix, l
                             Pw[corner, i, j, l] += fac * Pw[nb, a, b, c]
 
 
-def _galerkin_py(S, off, Pw, sx, sbx, snx, sy, sby, sny, sz, sbz, snz, tqx, tnx, tdx,
-                 tex, tqy, tny, tdy, tey, tqz, tnz, tdz, tez, loxc, hixc, loyc, hiyc,
-                 lozc, hizc, Sc):
+@njit(cache=True)
+def _ap_plane(S, off, Pw, nbx, relx, nby, rely, nbz, relz, loy, hiy, loz, hiz, i,
+              B) -> None:
+    """``B[j, l, r]``: row ``p = (i, j, l)`` of ``A P`` on the 3x3x3 coarse nodes
+    around p's "-" parents, ``r = (dx+1)*9 + (dy+1)*3 + dz+1`` (the 2-d notes:
+    all eight corner weights of a neighbour, those of missing parents zero)."""
     ns = S.shape[0]
-    for I in prange(loxc, hixc):
-        for J in range(loyc, hiyc):
-            for L in range(lozc, hizc):
-                for a in range(snx[I]):
-                    px = sx[I, a]
-                    bx = sbx[I, a] * 4
+    for j in range(loy, hiy):
+        for l in range(loz, hiz):
+            b = B[j, l]
+            for r in range(27):
+                b[r] = 0.0
+            for s in range(ns):
+                av = S[s, i, j, l]
+                if av == 0.0:
+                    continue
+                ox = off[s, 0] + 1
+                oy = off[s, 1] + 1
+                oz = off[s, 2] + 1
+                qx = nbx[i, ox]
+                qy = nby[j, oy]
+                qz = nbz[l, oz]
+                for kx in range(2):
+                    rx = relx[i, ox, kx] * 9
+                    for ky in range(2):
+                        rxy = rx + rely[j, oy, ky] * 3
+                        kxy = kx * 4 + ky * 2
+                        b[rxy + relz[l, oz, 0]] += av * Pw[kxy, qx, qy, qz]
+                        b[rxy + relz[l, oz, 1]] += av * Pw[kxy + 1, qx, qy, qz]
+
+
+def _galerkin_py(S, off, Pw, sx, sbx, snx, sy, sby, sny, sz, sbz, snz, nbx, relx, nby,
+                 rely, nbz, relz, loy, hiy, loz, hiz, loxc, hixc, loyc, hiyc, lozc, hizc,
+                 nchunk, Sc):
+    rows = hixc - loxc
+    ny = S.shape[2]
+    nz = S.shape[3]
+    for c in prange(nchunk):
+        B = np.empty((4, ny, nz, 27))  # A P by fine plane, as in the 2-d kernel
+        tag = np.full(4, -1, dtype=np.int64)
+        for I in range(loxc + (rows * c) // nchunk, loxc + (rows * (c + 1)) // nchunk):
+            for a in range(snx[I]):
+                i = sx[I, a]
+                bx = sbx[I, a]
+                slot = i % 4
+                if tag[slot] != i:
+                    _ap_plane(S, off, Pw, nbx, relx, nby, rely, nbz, relz, loy, hiy, loz,
+                              hiz, i, B[slot])
+                    tag[slot] = i
+                Bi = B[slot]
+                for J in range(loyc, hiyc):
                     for b in range(sny[J]):
-                        py = sy[J, b]
-                        bxy = bx + sby[J, b] * 2
-                        for c in range(snz[L]):
-                            pz = sz[L, c]
-                            wi = Pw[bxy + sbz[L, c], px, py, pz]
-                            if wi == 0.0:
-                                continue
-                            for s in range(ns):
-                                av = S[s, px, py, pz]
-                                if av == 0.0:
+                        j = sy[J, b]
+                        by = sby[J, b]
+                        for L in range(lozc, hizc):
+                            for cc in range(snz[L]):
+                                l = sz[L, cc]
+                                bz = sbz[L, cc]
+                                w = Pw[bx * 4 + by * 2 + bz, i, j, l]
+                                if w == 0.0:
                                     continue
-                                av *= wi
-                                ox = off[s, 0] + 1
-                                oy = off[s, 1] + 1
-                                oz = off[s, 2] + 1
-                                qx = tqx[I, a, ox]
-                                qy = tqy[J, b, oy]
-                                qz = tqz[L, c, oz]
-                                for kx in range(tnx[I, a, ox]):
-                                    dx = tdx[I, a, ox, kx] * 9
-                                    ex = tex[I, a, ox, kx] * 4
-                                    for ky in range(tny[J, b, oy]):
-                                        dxy = dx + tdy[J, b, oy, ky] * 3
-                                        exy = ex + tey[J, b, oy, ky] * 2
-                                        for kz in range(tnz[L, c, oz]):
-                                            Sc[dxy + tdz[L, c, oz, kz], I, J, L] += (
-                                                av * Pw[exy + tez[L, c, oz, kz], qx, qy,
-                                                        qz])
+                                b = Bi[j, l]
+                                for rx in range(bx, 3):
+                                    for ry in range(by, 3):
+                                        t = (rx - bx) * 9 + (ry - by) * 3 - bz
+                                        u = rx * 9 + ry * 3
+                                        for rz in range(bz, 3):
+                                            Sc[t + rz, I, J, L] += w * b[u + rz]
 
 
 galerkin_par = njit(cache=True, parallel=True)(_galerkin_py)
