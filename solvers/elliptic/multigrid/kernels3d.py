@@ -4,7 +4,8 @@ The 3-d twins of :mod:`solvers.elliptic.multigrid.kernels2d`, with the same flag
 index maps: ``general == 0`` is the Dirichlet ``k = 1`` fast path over the
 interior; ``general == 1`` uses face coefficients ``kx, ky, kz`` and the
 per-axis maps ``im, ip`` (neighbours) and ``fm, fp`` (faces) over unknowns
-``lo .. hi-1``; ``par`` selects a parallel or serial loop over i-planes. The
+``lo .. hi-1`` (``general == 2``, Dirichlet with coefficients, takes this
+path too); ``par`` selects a parallel or serial loop over i-planes. The
 operator is the 7-point ``(L u) = sum_faces k_face (u_nb - u) / h^2`` and the
 residual ``r = f - L u``.
 """
