@@ -32,6 +32,10 @@ import numpy as np
 
 DEFAULT_TOL = 1e-14
 _CHUNK = 1 << 20  # points x terms per block, bounds the temporary memory
+MAX_TERMS = 1 << 24
+"""Most odd terms the series sums at one point: 1 - y of about 4.3e-7 at the
+default tolerance. Closer to the top edge the series is refused rather than
+summed for hours (or allocated beyond memory)."""
 
 
 def _sinh_ratio(a, y):
@@ -82,6 +86,12 @@ class LaplaceBoxSeries:
         inside = ~top & (y > 0) & (x > 0) & (x < 1)
         xs, ys = x[inside], y[inside]
         kmax = self.terms_needed(ys) if ys.size else np.zeros(0, np.int64)
+        if kmax.size and kmax.max() > 2 * MAX_TERMS:
+            worst = float(1.0 - ys[np.argmax(kmax)])
+            raise ValueError(
+                f"a point lies 1 - y = {worst:.3g} below the top edge: the series "
+                f"would need {int(kmax.max()) // 2 + 1} terms there (at most {MAX_TERMS}); "
+                "use y = 1 exactly for the edge")
         vals = np.zeros(xs.size)
         order = np.argsort(kmax)
         start = 0

@@ -63,6 +63,8 @@ def grid_coords(n: int, dim: int, bc: str) -> tuple[list, float]:
         raise ValueError(f"grid too small: n = {n}; need n >= 3 points per side")
     h = 1.0 / n if bc == "periodic" else 1.0 / (n - 1)
     x = np.arange(n) * h
+    if bc != "periodic":
+        x[-1] = 1.0  # the wall exactly: 49 * (1/49) is 1 - 1.1e-16
     return np.meshgrid(*([x] * dim), indexing="ij"), h
 
 

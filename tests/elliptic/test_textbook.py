@@ -79,3 +79,21 @@ def test_discrete_converges_to_series_away_from_corners():
         errs.append(abs(u[i, j] - p.exact[i, j]))
     order = np.log2(errs[0] / errs[1]), np.log2(errs[1] / errs[2])
     assert all(abs(o - 2.0) < 0.1 for o in order), order
+
+
+@pytest.mark.parametrize("n", [50, 99, 100, 1000])
+def test_laplace_box_builds_at_sizes_whose_wall_rounds(n):
+    """``arange(n) * (1 / (n - 1))`` ends at 1 - 1.1e-16 for n = 50 and 99: the wall
+    node must be the wall (y = 1 exactly), or the series is asked for ~1e16 terms."""
+    from problems.elliptic.boxes import grid_coords
+
+    (x, _), _ = grid_coords(n, 2, "dirichlet")
+    assert x[-1, 0] == 1.0
+    p = laplace_box(n)
+    assert np.all(p.exact[:, -1] == 1.0) or np.all(p.exact[-1, :] == 1.0)
+
+
+def test_series_refuses_a_point_at_rounding_distance_from_the_top():
+    s = LaplaceBoxSeries()
+    with pytest.raises(ValueError, match="below the top edge"):
+        s(np.array([0.5]), np.array([1.0 - 1e-15]))
