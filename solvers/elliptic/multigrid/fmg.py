@@ -64,7 +64,7 @@ def interp_axis(src, dst, idx, w, par) -> None:
             _interp_slab(src, dst, idx, w, a)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _interp_slab(src, dst, idx, w, a):
     for i in range(dst.shape[1]):
         i0, i1, i2, i3 = idx[i, 0], idx[i, 1], idx[i, 2], idx[i, 3]

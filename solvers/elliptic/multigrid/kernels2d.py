@@ -28,7 +28,7 @@ import numpy as np
 from numba import njit, prange
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _row(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, i, colour, general):
     """Gauss-Seidel update of the unknowns of colour ``colour`` in row i."""
     if general == 0:
@@ -103,7 +103,7 @@ def rbgs2_pair(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, first, general,
         _row(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, a, second, general)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _res_row(u, f, r, kx, ky, im, ip, fm, fp, lo, hi, ih2, i, general):
     s = 0.0
     if general == 0:
@@ -161,7 +161,7 @@ def residual2(u, f, r, kx, ky, im, ip, fm, fp, lo, hi, ih2, general, par) -> flo
     return total
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _restrict_row(r, fc, im, ip, lo, hi, I):
     i = 2 * I
     a = im[i]
@@ -192,7 +192,7 @@ def restrict2(r, fc, im, ip, lo, hi, par) -> None:
             _restrict_row(r, fc, im, ip, lo, hi, I)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _prolong_row(ec, u, ipc, lo, hi, add, i):
     nc = ec.shape[0]
     I = i // 2

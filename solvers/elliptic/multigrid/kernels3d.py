@@ -16,7 +16,7 @@ import numpy as np
 from numba import njit, prange
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _plane(u, f, kx, ky, kz, im, ip, fm, fp, lo, hi, h2, i, colour, general):
     """Gauss-Seidel update of the unknowns of colour ``colour`` in plane i."""
     if general == 0:
@@ -93,7 +93,7 @@ def rbgs3_pair(u, f, kx, ky, kz, im, ip, fm, fp, lo, hi, h2, first, general,
         _plane(u, f, kx, ky, kz, im, ip, fm, fp, lo, hi, h2, a, second, general)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _res_plane(u, f, r, kx, ky, kz, im, ip, fm, fp, lo, hi, ih2, i, general):
     s = 0.0
     if general == 0:
@@ -150,7 +150,7 @@ def residual3(u, f, r, kx, ky, kz, im, ip, fm, fp, lo, hi, ih2, general, par) ->
     return total
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _restrict_plane(r, fc, im, ip, lo, hi, I):
     i = 2 * I
     ii = (im[i], i, ip[i])
@@ -186,7 +186,7 @@ def restrict3(r, fc, im, ip, lo, hi, par) -> None:
             _restrict_plane(r, fc, im, ip, lo, hi, I)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _prolong_plane(ec, u, ipc, lo, hi, add, i):
     nc = ec.shape[0]
     I = i // 2

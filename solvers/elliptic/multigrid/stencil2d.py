@@ -39,7 +39,7 @@ def _gs_point(u, f, S, i, j, a, b, imy, ipy):
     u[i, j] = (f[i, j] - _nbsum(u, S, i, j, a, b, imy[j], ipy[j])) / S[4, i, j]
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _gs_row(u, f, S, imx, ipx, imy, ipy, loy, hiy, i, reverse):
     """Colour (i%2, 0) then (i%2, 1) of row i in one pass (reverse: the exact
     reverse order): an odd node follows once both even neighbours are new."""
@@ -96,7 +96,7 @@ def gs9(u, f, S, imx, ipx, imy, ipy, lox, hix, loy, hiy, reverse, par) -> None:
                 _gs_row(u, f, S, imx, ipx, imy, ipy, loy, hiy, first + 2 * tt, reverse)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _res_row(u, f, r, S, imx, ipx, imy, ipy, loy, hiy, i):
     a = imx[i]
     b = ipx[i]
@@ -124,7 +124,7 @@ def residual9(u, f, r, S, imx, ipx, imy, ipy, lox, hix, loy, hiy, par) -> float:
     return total
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _jac_row(u, r, dinv, omega, loy, hiy, i):
     for j in range(loy, hiy):
         u[i, j] += omega * dinv[i, j] * r[i, j]
@@ -141,7 +141,7 @@ def jacobi_update(u, r, dinv, omega, lox, hix, loy, hiy, par) -> None:
             _jac_row(u, r, dinv, omega, loy, hiy, i)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _restrict_row(r, fc, Pw, wx, wy, supx, supbx, supnx, pmy, ppy, loy, hiy, loyc, hiyc,
                   I):
     for J in range(loyc, hiyc):
@@ -174,7 +174,7 @@ def restrict(r, fc, Pw, wx, wy, supx, supbx, supnx, pmy, ppy, loy, hiy, loxc, hi
                           loyc, hiyc, I)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _prolong_row(ec, u, Pw, pmx, ppx, pmy, ppy, loy, hiy, add, i):
     A = pmx[i]
     B = ppx[i]

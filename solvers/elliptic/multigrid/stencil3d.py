@@ -28,7 +28,7 @@ def _nbsum(u, S, i, j, l, imx, ipx, imy, ipy, imz, ipz):
     return s
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _gs_plane(u, f, S, imx, ipx, imy, ipy, imz, ipz, loy, hiy, loz, hiz, i, cj, cl,
               reverse):
     fj = loy + (cj - loy) % 2
@@ -65,7 +65,7 @@ def gs27(u, f, S, imx, ipx, imy, ipy, imz, ipz, lox, hix, loy, hiy, loz, hiz, re
                           first + 2 * tt, cj, cl, reverse)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _res_plane(u, f, r, S, imx, ipx, imy, ipy, imz, ipz, loy, hiy, loz, hiz, i):
     s2 = 0.0
     for j in range(loy, hiy):
@@ -96,7 +96,7 @@ def residual27(u, f, r, S, imx, ipx, imy, ipy, imz, ipz, lox, hix, loy, hiy, loz
     return total
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _jac_plane(u, r, dinv, omega, loy, hiy, loz, hiz, i):
     for j in range(loy, hiy):
         for l in range(loz, hiz):
@@ -114,7 +114,7 @@ def jacobi_update(u, r, dinv, omega, lox, hix, loy, hiy, loz, hiz, par) -> None:
             _jac_plane(u, r, dinv, omega, loy, hiy, loz, hiz, i)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _restrict_plane(r, fc, Pw, wx, wy, wz, sx, sbx, snx, pmy, ppy, pmz, ppz, loy, hiy,
                     loz, hiz, loyc, hiyc, lozc, hizc, I):
     for J in range(loyc, hiyc):
@@ -151,7 +151,7 @@ def restrict(r, fc, Pw, wx, wy, wz, sx, sbx, snx, pmy, ppy, pmz, ppz, loy, hiy, 
                             hiy, loz, hiz, loyc, hiyc, lozc, hizc, I)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _prolong_plane(ec, u, Pw, pmx, ppx, pmy, ppy, pmz, ppz, loy, hiy, loz, hiz, add, i):
     A0 = pmx[i]
     A1 = ppx[i]
