@@ -62,7 +62,7 @@ def grid(pos, radius, box_lo, box_hi, periodic) -> tuple:
     # most particles to +-3, 2.7x the cells in 3-d). The 1e-9 margin keeps
     # radius/width safely below an integer, so that a particle binned one
     # cell low by round-off on a cell face is still within the reach.
-    target = max(0.55 * np.median(radius), 0.5 * rmin, rmax / MAX_SCAN) * (1.0 + 1e-9)
+    target = max(0.55 * median(radius), 0.5 * rmin, rmax / MAX_SCAN) * (1.0 + 1e-9)
     lo = np.empty(3)
     extent = np.empty(3)
     width = np.empty(3)
@@ -95,6 +95,48 @@ def grid(pos, radius, box_lo, box_hi, periodic) -> tuple:
     for a in range(3):
         width[a] = extent[a] / ncell[a] if extent[a] > 0 else 1.0
     return lo, width, ncell, status
+
+
+@njit(cache=True)
+def median(x) -> float:
+    """``np.median(x)`` by quickselect on a copy (NaN for an empty array).
+
+    numba's own ``np.median`` costs about 7 s of cold compilation; this is
+    the same number (the middle element, or the mean of the two middle ones).
+    """
+    n = x.shape[0]
+    if n == 0:
+        return np.nan
+    a = x.copy()
+    k = n // 2
+    lo = 0
+    hi = n - 1
+    while lo < hi:  # Hoare partition: a[lo..j] <= pivot <= a[i..hi]
+        pivot = a[(lo + hi) // 2]
+        i = lo
+        j = hi
+        while i <= j:
+            while a[i] < pivot:
+                i += 1
+            while a[j] > pivot:
+                j -= 1
+            if i <= j:
+                a[i], a[j] = a[j], a[i]
+                i += 1
+                j -= 1
+        if k <= j:
+            hi = j
+        elif k >= i:
+            lo = i
+        else:
+            break
+    upper = a[k]
+    if n % 2:
+        return upper
+    lower = a[0]  # the largest of a[:k], all <= a[k]
+    for m in range(1, k):
+        lower = max(lower, a[m])
+    return (lower + upper) / 2
 
 
 @njit(cache=True)

@@ -246,7 +246,9 @@ def solve_density(pos, vel, mass, xw, h, h_cap, frozen, offsets, neigh, kid, dim
     target_c = eta ** dim
     failures = 0
     beyond = 0
-    for i in prange(n):
+    for t in prange(n):
+        # int64, not prange's uint64: the helpers then compile once, not twice
+        i = np.int64(t)
         if frozen[i]:
             hstatus[i] = H_FIXED
             continue

@@ -150,7 +150,7 @@ def health_and_timestep(active, vsig, h, acc, e, pressure, courant) -> tuple[flo
     return courant * dt_i.min(), worst
 
 
-@njit(parallel=True, cache=True)
+@njit(cache=True)  # O(N): serial (see neighbours.max_displacement)
 def list_capacity(pos, pos_ref, list_radius, support, box_lo, box_hi, periodic, h,
                   active, h_cap) -> bool:
     """Largest h each particle may take while the pair list stays complete.
@@ -161,7 +161,7 @@ def list_capacity(pos, pos_ref, list_radius, support, box_lo, box_hi, periodic, 
     whether every active h is within its capacity.
     """
     dmax = max_relative_displacement(pos, pos_ref, box_lo, box_hi, periodic)
-    for i in prange(h.shape[0]):
+    for i in range(h.shape[0]):
         h_cap[i] = (list_radius[i] - 2.0 * dmax) / support
     for i in range(h.shape[0]):
         if active[i] and h[i] > h_cap[i]:

@@ -190,16 +190,20 @@ def build_pair_list(pos, radius, box_lo, box_hi, periodic) -> tuple:
     cell_start, members, cell_xyz = bin_particles(pos, lo, width, ncell)
     own = np.empty(n, dtype=np.int64)
     no_out = np.empty(0, dtype=np.int32)
-    for i in prange(n):
+    count_only = np.int64(-1)  # not the literal -1: _scan_row compiles once
+    for t in prange(n):
+        i = np.int64(t)  # int64, not prange's uint64 (one specialisation)
         own[i] = _scan_row(i, pos, radius, box_len, periodic, lo, width, ncell,
-                           cell_start, members, cell_xyz, no_out, -1, -1)[0]
+                           cell_start, members, cell_xyz, no_out, count_only,
+                           count_only)[0]
     offsets = np.empty(n + 1, dtype=np.int64)
     offsets[0] = 0
     for i in range(n):
         offsets[i + 1] = offsets[i] + own[i]
     neighbours = np.empty(offsets[n], dtype=np.int32)
     designated_end = np.empty(n, dtype=np.int64)
-    for i in prange(n):
+    for t in prange(n):
+        i = np.int64(t)
         ndes = _scan_row(i, pos, radius, box_len, periodic, lo, width, ncell, cell_start,
                          members, cell_xyz, neighbours, offsets[i], offsets[i + 1])[1]
         designated_end[i] = offsets[i] + ndes
@@ -242,18 +246,21 @@ def brute_force_pair_list(pos, radius, box_lo, box_hi, periodic) -> tuple[np.nda
     return offsets, neighbours
 
 
-@njit(parallel=True, cache=True)
+# The displacement bounds are O(N) per step against O(N x neighbours) for the
+# pair loops: serial, they cost nothing measurable and compile in a fraction
+# of the time of a parallel region (11.6 -> about 1 s cold).
+@njit(cache=True)
 def max_displacement(pos, pos_ref, box_lo, box_hi, periodic) -> float:
     """Largest distance any particle moved since ``pos_ref`` (minimal image)."""
     n = pos.shape[0]
     box_len = box_hi - box_lo
-    d2 = np.empty(n)
-    for i in prange(n):
-        d2[i] = separation(pos, i, pos_ref, i, box_len, periodic)[3]
-    return np.sqrt(d2.max()) if n > 0 else 0.0
+    d2 = 0.0
+    for i in range(n):
+        d2 = max(d2, separation(pos, i, pos_ref, i, box_len, periodic)[3])
+    return np.sqrt(d2)
 
 
-@njit(parallel=True, cache=True)
+@njit(cache=True)
 def max_relative_displacement(pos, pos_ref, box_lo, box_hi, periodic) -> float:
     """Half the largest change of any pair separation's bound since ``pos_ref``.
 
@@ -264,20 +271,21 @@ def max_relative_displacement(pos, pos_ref, box_lo, box_hi, periodic) -> float:
     max_k |d_k - c|, which bounds half of every |d_i - d_j|.
     """
     n = pos.shape[0]
-    box_len = box_hi - box_lo
-    disp = np.empty((n, 3))
-    for i in prange(n):
-        dx, dy, dz, _ = separation(pos, i, pos_ref, i, box_len, periodic)
-        disp[i, 0] = dx
-        disp[i, 1] = dy
-        disp[i, 2] = dz
     if n == 0:
         return 0.0
-    centre = np.empty(3)
-    for a in range(3):
-        centre[a] = 0.5 * (disp[:, a].min() + disp[:, a].max())
-    d2 = np.empty(n)
-    for i in prange(n):
-        d2[i] = ((disp[i, 0] - centre[0]) ** 2 + (disp[i, 1] - centre[1]) ** 2
+    box_len = box_hi - box_lo
+    disp = np.empty((n, 3))
+    lo = np.full(3, np.inf)
+    hi = np.full(3, -np.inf)
+    for i in range(n):
+        d = separation(pos, i, pos_ref, i, box_len, periodic)
+        for a in range(3):
+            disp[i, a] = d[a]
+            lo[a] = min(lo[a], d[a])
+            hi[a] = max(hi[a], d[a])
+    centre = 0.5 * (lo + hi)
+    d2 = 0.0
+    for i in range(n):
+        d2 = max(d2, (disp[i, 0] - centre[0]) ** 2 + (disp[i, 1] - centre[1]) ** 2
                  + (disp[i, 2] - centre[2]) ** 2)
-    return np.sqrt(d2.max())
+    return np.sqrt(d2)

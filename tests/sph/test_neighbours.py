@@ -18,7 +18,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from solvers.sph.cells import SLAB_SPLIT
+from solvers.sph.cells import SLAB_SPLIT, median
 from solvers.sph.neighbours import (
     MAX_CELLS_PER_PARTICLE,
     STATUS_BOX_TOO_SMALL,
@@ -270,3 +270,11 @@ def test_max_displacement_is_the_largest_minimal_image_move(seed, dim):
     d[:, periodic] -= np.rint(d[:, periodic])
     want = np.sqrt(np.max(np.sum(d * d, axis=1)))
     assert max_displacement(p1, p0, lo, hi, per) == pytest.approx(want, rel=1e-14)
+
+
+@given(values=st.lists(st.floats(0.0, 10.0, allow_nan=False), min_size=1, max_size=60))
+def test_cell_median_is_numpys(values):
+    """The grid's compiled median (quickselect) is np.median exactly, ties included."""
+    x = np.array(values)
+    assert median(x) == np.median(x)
+    assert median(np.round(x)) == np.median(np.round(x))
