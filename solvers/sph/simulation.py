@@ -206,7 +206,7 @@ class SPHSimulation(ParticleOrder, ThreadChoice):
         """
         if skip is not None and self.reorder:
             raise ValueError("a skip mask needs reorder=False (a re-sort would stale it)")
-        skip = self._frozen if skip is None else skip
+        frozen_only = skip is None
         if not self._list_covers():
             if not self._rebuild_list(self._h):
                 return BOX_TOO_SMALL
@@ -214,9 +214,12 @@ class SPHSimulation(ParticleOrder, ThreadChoice):
         self._h_guess[:] = self._h
         for _attempt in range(4):
             vel = self._v_pred if predicted else self._vel  # after any re-sort
+            # Read after any re-sort too: a mask taken before a rebuild would
+            # freeze the wrong particles (and solve the walls).
+            mask = self._frozen if frozen_only else skip
             fails, beyond_count = _density.solve_density(
                 self._pos, vel, self._mass, self._xw, self._h, self._h_cap,
-                skip, self.offsets, self.neigh, self.kid, self.dim, self.eta,
+                mask, self.offsets, self.neigh, self.kid, self.dim, self.eta,
                 self.box_lo, self.box_hi, self.periodic, self._h_tolerance,
                 self._h_max_iterations, self.use_balsara, extrapolate, self._rho,
                 self._drho_dh, self._y, self._dy_dh, self._divv, self._curlv, self._nngb,
