@@ -150,7 +150,7 @@ def health_and_timestep(active, vsig, h, acc, e, pressure, courant) -> tuple[flo
     return courant * dt_i.min(), worst
 
 
-@njit(cache=True)  # O(N): serial (see neighbours.max_displacement)
+@njit(cache=True)  # O(N): serial (see neighbours.max_relative_displacement)
 def list_capacity(pos, pos_ref, list_radius, support, box_lo, box_hi, periodic, h,
                   active, h_cap) -> bool:
     """Largest h each particle may take while the pair list stays complete.

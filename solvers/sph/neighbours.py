@@ -246,20 +246,8 @@ def brute_force_pair_list(pos, radius, box_lo, box_hi, periodic) -> tuple[np.nda
     return offsets, neighbours
 
 
-# The displacement bounds are O(N) per step against O(N x neighbours) for the
-# pair loops: serial, they cost nothing measurable and compile in a fraction
-# of the time of a parallel region (11.6 -> about 1 s cold).
-@njit(cache=True)
-def max_displacement(pos, pos_ref, box_lo, box_hi, periodic) -> float:
-    """Largest distance any particle moved since ``pos_ref`` (minimal image)."""
-    n = pos.shape[0]
-    box_len = box_hi - box_lo
-    d2 = 0.0
-    for i in range(n):
-        d2 = max(d2, separation(pos, i, pos_ref, i, box_len, periodic)[3])
-    return np.sqrt(d2)
-
-
+# O(N) per step against O(N x neighbours) for the pair loops: serial, it costs
+# nothing measurable and compiles in a fraction of a parallel region's time.
 @njit(cache=True)
 def max_relative_displacement(pos, pos_ref, box_lo, box_hi, periodic) -> float:
     """Half the largest change of any pair separation's bound since ``pos_ref``.
@@ -274,18 +262,16 @@ def max_relative_displacement(pos, pos_ref, box_lo, box_hi, periodic) -> float:
     if n == 0:
         return 0.0
     box_len = box_hi - box_lo
-    disp = np.empty((n, 3))
     lo = np.full(3, np.inf)
     hi = np.full(3, -np.inf)
     for i in range(n):
         d = separation(pos, i, pos_ref, i, box_len, periodic)
         for a in range(3):
-            disp[i, a] = d[a]
             lo[a] = min(lo[a], d[a])
             hi[a] = max(hi[a], d[a])
     centre = 0.5 * (lo + hi)
     d2 = 0.0
-    for i in range(n):
-        d2 = max(d2, (disp[i, 0] - centre[0]) ** 2 + (disp[i, 1] - centre[1]) ** 2
-                 + (disp[i, 2] - centre[2]) ** 2)
+    for i in range(n):  # the displacements again rather than an (N, 3) array per step
+        dx, dy, dz, _ = separation(pos, i, pos_ref, i, box_len, periodic)
+        d2 = max(d2, (dx - centre[0]) ** 2 + (dy - centre[1]) ** 2 + (dz - centre[2]) ** 2)
     return np.sqrt(d2)

@@ -18,15 +18,11 @@ def test_walls_stay_frozen_when_the_density_solve_rebuilds_the_list():
     scheme = scheme_for(problem, "density-energy", "wendland-c6", eta=2.4)
     sim = build_simulation(problem, particles, scheme)
     wall = np.asarray(particles.boundary)
-    h_walls = _h(sim)[wall].copy()
+    h_walls = sim.h[wall]  # the accessor returns a new array
     status = sim.initialise()
     assert status == "ok"
     assert sim.list_rebuilds >= 2  # the path under test: a rebuild inside the solve
-    np.testing.assert_array_equal(_h(sim)[wall], h_walls)
+    np.testing.assert_array_equal(sim.h[wall], h_walls)
     assert np.all(sim._hstatus[sim._frozen] == density.H_FIXED)
     assert not np.any(sim._hstatus[~sim._frozen] == density.H_FIXED)
 
-
-def _h(sim) -> np.ndarray:
-    """h in the caller's particle order."""
-    return np.asarray(sim.h() if callable(sim.h) else sim.h)

@@ -26,7 +26,6 @@ from solvers.sph.neighbours import (
     brute_force_pair_list,
     build_pair_list,
     cell_counts,
-    max_displacement,
     minimal_image,
 )
 from tests.sph.helpers import lattice, pair_separations
@@ -253,23 +252,6 @@ def test_box_too_small_is_reported():
 def test_minimal_image(d, length, want):
     assert minimal_image(d, length, True) == pytest.approx(want, abs=1e-15)
     assert minimal_image(d, length, False) == d
-
-
-@given(seed=st.integers(0, 2**32 - 1), dim=st.sampled_from((1, 2, 3)))
-def test_max_displacement_is_the_largest_minimal_image_move(seed, dim):
-    rng = np.random.default_rng(seed)
-    n = 50
-    periodic = rng.uniform(size=dim) < 0.5
-    pos0 = rng.uniform(0.0, 1.0, size=(n, dim))
-    pos1 = pos0 + rng.normal(0.0, 0.1, size=(n, dim))
-    for a in np.flatnonzero(periodic):
-        pos1[:, a] %= 1.0
-    p0, lo, hi, per = _as3(pos0, np.zeros(dim), np.ones(dim), periodic)
-    p1, _, _, _ = _as3(pos1, np.zeros(dim), np.ones(dim), periodic)
-    d = pos1 - pos0
-    d[:, periodic] -= np.rint(d[:, periodic])
-    want = np.sqrt(np.max(np.sum(d * d, axis=1)))
-    assert max_displacement(p1, p0, lo, hi, per) == pytest.approx(want, rel=1e-14)
 
 
 @given(values=st.lists(st.floats(0.0, 10.0, allow_nan=False), min_size=1, max_size=60))
