@@ -70,7 +70,8 @@ def register(subparsers) -> None:
     p.add_argument("--omega", type=float, default=None, help="SOR factor (default optimal)")
     p.add_argument("--coarsening", default=None,
                    help="multigrid coarsening: auto, geometric, galerkin, semi")
-    p.add_argument("--smoother", default=None, help="multigrid smoother: gs, jacobi")
+    p.add_argument("--smoother", default=None,
+                   help="multigrid smoother: auto (default), gs, jacobi, line")
     p.add_argument("--eps", type=float, default=None,
                    help="anisotropy ratio of the anisotropic problems (> 0)")
     p.add_argument("--contrast", type=float, default=None,

@@ -185,7 +185,7 @@ def check_call(method: str, problem: GridProblem | None = None, *,
             coarsening = mg.resolve_coarsening(problem, coarsening)
         dummy = problem if problem is not None else _dummy(2)
         mg.check_options(dummy, cycle, pre, post, options.get("fmg", False), coarsening,
-                         options.get("smoother", "gs"), options.get("x0"))
+                         options.get("smoother", "auto"), options.get("x0"))
     omega = options.get("omega")
     if method in ("sor", "red-black") and omega is not None and problem is None:
         check_relaxation(method, _dummy(2), omega)

@@ -19,6 +19,8 @@ fmg
     Cubic interpolation for the geometric full-multigrid step.
 kernels2d, kernels3d
     Numba kernels of the geometric levels (5-/7-point).
+lines2d
+    Zebra line Gauss-Seidel on 2-d geometric levels (grid-aligned anisotropy).
 stencil2d, stencil3d
     Numba kernels of the Galerkin levels (9-/27-point) and of their set-up.
 """

@@ -12,7 +12,10 @@ Every kernel has two paths, chosen by a runtime flag so that each compiles once:
   of a boundary node are its one real face). Unknowns are ``lo .. hi-1``;
 * ``general == 2``: Dirichlet with face coefficients, the general path with
   direct indexing along the rows (``j - 1``, ``j + 1``: no map loads in the
-  inner loop), the same arithmetic in the same order.
+  inner loop), the same arithmetic in the same order;
+* ``general == 3``: Dirichlet with a constant coefficient per axis (grid-aligned
+  anisotropy), read once from ``kx[0, 0]`` and ``ky[0, 0]``: the arithmetic of
+  ``general == 2`` without the coefficient loads.
 
 ``par = 1`` runs the row loop in parallel (``prange``); ``par = 0`` runs it
 serially, without the cost of a parallel region on small coarse grids. Each
@@ -41,6 +44,14 @@ def _row(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, i, colour, general):
     b = ip[i]
     fa = fm[i]
     fb = fp[i]
+    if general == 3:  # constant per axis
+        cx = kx[0, 0]
+        cy = ky[0, 0]
+        den = cx + cx + cy + cy
+        for j in range(lo + (i + lo + colour) % 2, hi, 2):
+            u[i, j] = (cx * u[a, j] + cx * u[b, j] + cy * u[i, j - 1] + cy * u[i, j + 1]
+                       - h2 * f[i, j]) / den
+        return
     if general == 2:  # Dirichlet with coefficients: the maps are j - 1, j + 1, j
         for j in range(lo + (i + lo + colour) % 2, hi, 2):
             w0 = kx[fa, j]
@@ -118,6 +129,17 @@ def _res_row(u, f, r, kx, ky, im, ip, fm, fp, lo, hi, ih2, i, general):
     b = ip[i]
     fa = fm[i]
     fb = fp[i]
+    if general == 3:
+        cx = kx[0, 0]
+        cy = ky[0, 0]
+        for j in range(lo, hi):
+            uc = u[i, j]
+            lu = (cx * (u[a, j] - uc) + cx * (u[b, j] - uc)
+                  + cy * (u[i, j - 1] - uc) + cy * (u[i, j + 1] - uc))
+            v = f[i, j] - ih2 * lu
+            r[i, j] = v
+            s += v * v
+        return s
     if general == 2:
         for j in range(lo, hi):
             uc = u[i, j]

@@ -22,6 +22,7 @@ from . import kernels2d as k2
 from . import kernels3d as k3
 from . import stencil2d as s2
 from . import stencil3d as s3
+from .lines2d import LineRelaxation, strong_axis
 
 MAX_COARSE_UNKNOWNS = 1024
 """Largest unknown count of the coarsest level (solved by a dense inverse)."""
@@ -37,10 +38,12 @@ JACOBI_OMEGA = {2: 0.8, 3: 6.0 / 7.0}
 """Damping of the Jacobi smoother (the optimal smoothing factor of the 5-/7-point
 Laplacian); the same value on the Galerkin levels."""
 
-SMOOTHERS = ("gs", "jacobi")
+SMOOTHERS = ("gs", "jacobi", "line")
 """``gs``: red-black (multicolour on 9-/27-point levels) Gauss-Seidel, the
 post-smoothing reversed in symmetric cycles; ``jacobi``: damped point Jacobi
-(``JACOBI_OMEGA``), self-adjoint."""
+(``JACOBI_OMEGA``), self-adjoint; ``line``: zebra line Gauss-Seidel along the
+strongly coupled axis (:mod:`solvers.elliptic.multigrid.lines2d`; 2-d
+geometric levels), the colours reversed in symmetric cycles."""
 RED, BLACK = 0, 1
 
 
@@ -55,9 +58,15 @@ class LevelInterface:
 
     transfer = None
     smoother = "gs"
+    lines = None  # lines2d.LineRelaxation of a level smoothed by lines
 
     def smooth(self, sweeps: int, reverse: bool) -> None:
         """``sweeps`` smoothing steps; ``reverse`` runs the adjoint order."""
+        if self.lines is not None:
+            nchunk = numba.get_num_threads() if self.par else 1
+            for _ in range(sweeps):
+                self.lines.sweep(BLACK if reverse else RED, nchunk)
+            return
         if self.smoother == "jacobi":
             omega = JACOBI_OMEGA[self.dim]
             kern = s2.jacobi_update if self.dim == 2 else s3.jacobi_update
@@ -155,7 +164,8 @@ class Level(LevelInterface):
         Face coefficients per axis (tiny dummies on the k = 1 Dirichlet path).
     general : int
         0 for the Dirichlet k = 1 fast path, 2 for Dirichlet with coefficients
-        (direct neighbour indexing along the rows in 2-d), 1 otherwise.
+        (direct neighbour indexing along the rows in 2-d), 3 for 2-d Dirichlet
+        with a constant coefficient per axis, 1 otherwise.
     """
 
     def __init__(self, n, h, dim, bc, faces, parallel=False, u=None, f=None):
@@ -166,6 +176,8 @@ class Level(LevelInterface):
         self.r = np.zeros(shape)
         self.lo, self.hi, self.im, self.ip, self.fm, self.fp = _axis_maps(n, bc)
         self.general = 1 if bc != "dirichlet" else (0 if faces is None else 2)
+        if self.general == 2 and dim == 2 and all(np.all(k == k.flat[0]) for k in faces):
+            self.general = 3
         self.par = int(bool(parallel) and n ** dim >= PARALLEL_MIN_POINTS)
         if faces is None:
             faces = np.ones((dim,) + (shape if self.general else (1,) * dim))
@@ -304,6 +316,10 @@ def build_levels(problem: GridProblem, f: np.ndarray, u0: np.ndarray,
         levels.append(Level(nc, 2 * fine.h, dim, bc, faces, parallel))
     for lev in levels:
         lev.smoother = smoother
+    if smoother == "line":
+        axis = strong_axis(levels[0].faces) if levels[0].general else 1
+        for lev in levels[:-1]:  # the coarsest level is solved directly
+            lev.lines = LineRelaxation(lev, axis)
     return levels, CoarseSolver(levels[-1])
 
 

@@ -4,17 +4,17 @@ Public API
 ----------
 solve_multigrid(problem, *, atol, rtol, tol, stop, maxiter, x0, remove_mean,
                 parallel, cycle="V", pre=2, post=2, fmg=False, coarsening="auto",
-                smoother="gs") -> SolveResult
+                smoother="auto") -> SolveResult
     Multigrid cycles until the stopping rule is met. ``cycle`` is ``"V"``,
     ``"W"``, ``"F"`` or ``"FMG"`` (shorthand for ``fmg=True`` with V-cycles).
     With ``fmg=True`` the first iteration is one full-multigrid pass instead of
     a cycle from ``x0``.
 fmg_solve(problem, cycle="V", pre=2, post=2, *, remove_mean=False,
-          parallel=None, coarsening="auto", smoother="gs") -> SolveResult
+          parallel=None, coarsening="auto", smoother="auto") -> SolveResult
     Exactly one full-multigrid pass (``iterations == 1``).
 solve_mg_cg(problem, *, atol, rtol, tol, stop, maxiter, x0, remove_mean,
             parallel, pre=2, post=2, cycle="V", coarsening="auto",
-            smoother="gs") -> SolveResult
+            smoother="auto") -> SolveResult
     Conjugate gradients (``krylov.pcg``) preconditioned by one symmetric
     cycle from a zero guess: the post-smoothing is the adjoint of the
     pre-smoothing (reverse order, ``pre == post``), restriction is the
@@ -29,8 +29,10 @@ solve_mg_cg(problem, *, atol, rtol, tol, stop, maxiter, x0, remove_mean,
 check_options(problem, cycle, pre, post, fmg, coarsening, smoother, x0=None)
     -> (cycle, fmg, pre, post, path)
     Everything that can be refused before any work.
+resolve_smoother(problem, path, smoother) -> str
+    The smoother that runs (``"auto"`` resolved).
 COARSENINGS, SMOOTHERS
-    The allowed values of ``coarsening`` and ``smoother``.
+    The allowed values of ``coarsening`` and ``smoother`` (``"auto"`` too).
 
 Coarsening
 ----------
@@ -44,13 +46,20 @@ Coarsening
   full coarsening.
 * ``"semi"``: the same with semicoarsening of strongly coupled axes only,
   robust for grid-aligned anisotropy.
-* ``"auto"`` (default): ``geometric`` for ``k = 1`` (constant coefficient) on
-  a size that coarsens evenly, ``semi`` otherwise (it coarsens fully where
-  the coupling is isotropic). ``info["coarsening"]`` says which ran.
+* ``"auto"`` (default): ``geometric`` for a constant coefficient (``k = 1``,
+  or one constant per axis: the rediscretised coarse operators are then the
+  fine one's) on a size that coarsens evenly, ``semi`` otherwise (it coarsens
+  fully where the coupling is isotropic). ``info["coarsening"]`` says which ran.
 
 Smoothers (``levels.SMOOTHERS``): ``"gs"`` red-black Gauss-Seidel (four or
 eight colours on the 9-/27-point Galerkin levels), ``"jacobi"`` damped
-Jacobi. ``parallel`` (default None or False: serial kernels; True runs large
+Jacobi, ``"line"`` zebra line Gauss-Seidel along the strongly coupled axis
+(2-d geometric hierarchies: full coarsening stays robust for grid-aligned
+anisotropy). ``"auto"`` (default) is ``line`` on a 2-d geometric hierarchy
+whose weaker axis couples at most ``LINE_ANISOTROPY`` times the stronger,
+``gs`` otherwise; ``info["smoother"]`` says which ran.
+
+``parallel`` (default None or False: serial kernels; True runs large
 levels on all numba threads with identical results): serial is the default
 because on the 2 shared cores this suite targets, a parallel region costs a
 scheduler time slice whenever another process holds a core (measured 6.1 s
@@ -81,6 +90,11 @@ from .hierarchy import build_galerkin
 from .levels import SMOOTHERS, build_levels, coarsening_sizes
 
 COARSENINGS = ("auto", "geometric", "galerkin", "semi")
+SMOOTHER_CHOICES = ("auto",) + SMOOTHERS
+LINE_ANISOTROPY = 0.5
+"""``smoother="auto"`` runs lines where the weak axis couples at most this times
+the strong one: at 257^2, eps = 0.5 takes 8 point-smoothed V(2,2) cycles
+against 5 with lines (0.1: 22 against 6)."""
 
 
 def _check_sweeps(pre: int, post: int) -> tuple[int, int]:
@@ -113,7 +127,7 @@ def resolve_coarsening(problem: GridProblem, coarsening: str) -> str:
         return "geometric"
     if coarsening != "auto":
         return coarsening
-    if problem.k is None and problem.stencil is None:
+    if problem.stencil is None and _axis_constants(problem) is not None:
         try:
             coarsening_sizes(problem.n, problem.dim, problem.bc)
             return "geometric"
@@ -122,8 +136,30 @@ def resolve_coarsening(problem: GridProblem, coarsening: str) -> str:
     return "semi"
 
 
+def _axis_constants(problem: GridProblem) -> list[float] | None:
+    """The coefficient of each axis where ``k`` is constant per axis, else None."""
+    if problem.k is None:
+        return [1.0] * problem.dim
+    k = problem.k if problem.k.ndim == problem.dim + 1 else [problem.k] * problem.dim
+    values = [float(ka.flat[0]) for ka in k]
+    return values if all(np.all(ka == v) for ka, v in zip(k, values)) else None
+
+
+def resolve_smoother(problem: GridProblem, path: str, smoother: str) -> str:
+    """The smoother that runs on ``path`` (module notes on ``"auto"``)."""
+    if smoother != "auto":
+        return smoother
+    if path != "geometric" or problem.dim != 2:
+        return "gs"
+    faces = problem.face_coefficients()
+    if faces is None:
+        return "gs"
+    means = sorted(float(np.mean(kf)) for kf in faces)
+    return "line" if means[0] <= LINE_ANISOTROPY * means[-1] else "gs"
+
+
 def check_options(problem: GridProblem, cycle: str = "V", pre: int = 2, post: int = 2,
-                  fmg: bool = False, coarsening: str = "auto", smoother: str = "gs",
+                  fmg: bool = False, coarsening: str = "auto", smoother: str = "auto",
                   x0: np.ndarray | None = None) -> tuple[str, bool, int, int, str]:
     """Validate the multigrid options before any work.
 
@@ -136,14 +172,21 @@ def check_options(problem: GridProblem, cycle: str = "V", pre: int = 2, post: in
         cycle, fmg = "V", True
     if cycle not in CYCLES:
         raise ValueError(f"unknown multigrid cycle {cycle!r}; allowed: V, W, F, FMG")
-    if smoother not in SMOOTHERS:
-        raise ValueError(f"unknown smoother {smoother!r}; allowed: {', '.join(SMOOTHERS)}")
+    if smoother not in SMOOTHER_CHOICES:
+        raise ValueError(f"unknown smoother {smoother!r}; allowed: "
+                         f"{', '.join(SMOOTHER_CHOICES)}")
     if not isinstance(fmg, (bool, np.bool_)):
         raise ValueError(f"fmg must be True or False, got {fmg!r}")
     pre, post = _check_sweeps(pre, post)
     if fmg and x0 is not None:
         raise ValueError("fmg builds its own initial guess; pass either x0 or fmg=True")
-    return cycle, bool(fmg), pre, post, resolve_coarsening(problem, coarsening)
+    path = resolve_coarsening(problem, coarsening)
+    if smoother == "line" and (problem.dim != 2 or path != "geometric"):
+        raise ValueError(
+            f"the line smoother runs on 2-d geometric levels; this is a {problem.dim}-d "
+            f"problem with {path} coarsening: use smoother 'gs' (with coarsening 'semi' "
+            "for anisotropy) or coarsening 'geometric' in 2-d")
+    return cycle, bool(fmg), pre, post, path
 
 
 def _hierarchy(problem, f, u, parallel, path, smoother):
@@ -162,7 +205,7 @@ def solve_multigrid(problem: GridProblem, *, atol: float | None = None,
                     x0: np.ndarray | None = None, remove_mean: bool = False,
                     parallel: bool | None = None, cycle: str = "V", pre: int = 2,
                     post: int = 2, fmg: bool = False, coarsening: str = "auto",
-                    smoother: str = "gs") -> SolveResult:
+                    smoother: str = "auto") -> SolveResult:
     """Solve ``L u = f`` by multigrid cycles.
 
     Parameters
@@ -184,7 +227,7 @@ def solve_multigrid(problem: GridProblem, *, atol: float | None = None,
     fmg : bool
         Start with one full-multigrid pass (counts as the first iteration).
     coarsening : {"auto", "geometric", "galerkin", "semi"}
-    smoother : {"gs", "jacobi"}
+    smoother : {"auto", "gs", "jacobi", "line"}
 
     Returns
     -------
@@ -203,6 +246,7 @@ def solve_multigrid(problem: GridProblem, *, atol: float | None = None,
     parallel = bool(check_parallel(parallel))  # None: serial, see module docstring
     cycle, fmg, pre, post, path = check_options(problem, cycle, pre, post, fmg, coarsening,
                                                 smoother, x0)
+    smoother = resolve_smoother(problem, path, smoother)
     rule = make_rule(stop, tol, atol=atol, rtol=rtol, maxiter=maxiter)
     t0 = time.perf_counter()
     u, f, info = prepare(problem, x0, remove_mean)
@@ -250,7 +294,7 @@ def solve_multigrid(problem: GridProblem, *, atol: float | None = None,
 
 def fmg_solve(problem: GridProblem, cycle: str = "V", pre: int = 2, post: int = 2, *,
               remove_mean: bool = False, parallel: bool | None = None,
-              coarsening: str = "auto", smoother: str = "gs") -> SolveResult:
+              coarsening: str = "auto", smoother: str = "auto") -> SolveResult:
     """One full-multigrid pass: the solution to about the discretisation error.
 
     Parameters
@@ -311,7 +355,7 @@ def solve_mg_cg(problem: GridProblem, *, atol: float | None = None,
                 x0: np.ndarray | None = None, remove_mean: bool = False,
                 parallel: bool | None = None, pre: int = 2, post: int = 2,
                 cycle: str = "V", coarsening: str = "auto",
-                smoother: str = "gs") -> SolveResult:
+                smoother: str = "auto") -> SolveResult:
     """Conjugate gradients preconditioned by one symmetric multigrid cycle.
 
     Parameters
@@ -340,6 +384,7 @@ def solve_mg_cg(problem: GridProblem, *, atol: float | None = None,
                          f"got {cycle!r}")
     cycle, _, pre, post, path = check_options(problem, cycle, pre, post, False, coarsening,
                                               smoother)
+    smoother = resolve_smoother(problem, path, smoother)
     parallel = bool(check_parallel(parallel))
     if pre != post:
         raise ValueError(f"mg-cg needs pre == post for a symmetric preconditioner, "
