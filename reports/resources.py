@@ -179,7 +179,8 @@ def elliptic_bytes(problem, n: int, method: str, options: dict | None = None) ->
     method : str
         The elliptic method (``solvers.elliptic.methods.METHODS``).
     options : dict, optional
-        Its options (``coarsening`` changes the multigrid hierarchy).
+        Its options (``coarsening`` changes the multigrid hierarchy,
+        ``smoother="line"`` adds its factors).
 
     Returns
     -------
@@ -197,7 +198,8 @@ def elliptic_bytes(problem, n: int, method: str, options: dict | None = None) ->
            "problem": float(problem.memory_bytes(n)),
            "solver": float(budget.memory_bytes(method, problem.dim, n, op,
                                                options.get("coarsening", "auto"),
-                                               problem.bc, aniso)),
+                                               problem.bc, aniso,
+                                               options.get("smoother", "auto"))),
            "reference": float(budget.memory_bytes(ref, problem.dim, n, op, "auto",
                                                   problem.bc, aniso)
                               + 8.0 * float(n) ** problem.dim)}

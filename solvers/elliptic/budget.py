@@ -12,7 +12,7 @@ per_decade(method, problem, omega=None) -> float
     multigrid family. Variable coefficients converge more slowly than the
     model; the stopping rules (``stopping.Monitor``) detect it.
 memory_bytes(method, dim, n, operator="k", coarsening="auto", bc="dirichlet",
-             anisotropic=False) -> int
+             anisotropic=False, smoother="auto") -> int
     Peak bytes a solve allocates besides the problem's own arrays (``n``
     points per side; ``operator``: ``"one"`` (k = 1), ``"k"`` (isotropic or
     per-axis k) or ``"stencil"`` (a general 3^dim-point operator)).
@@ -103,11 +103,14 @@ def _geometric(dim: int, n: int, bc: str, operator: str, coarsening: str) -> boo
 
 def memory_bytes(method: str, dim: int, n: int, operator: str = "k",
                  coarsening: str = "auto", bc: str = "dirichlet",
-                 anisotropic: bool = False) -> int:
+                 anisotropic: bool = False, smoother: str = "auto") -> int:
     """Peak extra bytes of one solve (module notes).
 
     ``anisotropic`` (grid-aligned or rotated ``K``) assumes the worst case of
-    semicoarsening, coarse levels as large as the fine grid in all.
+    semicoarsening, coarse levels as large as the fine grid in all. A line
+    smoother asked for by name may meet a variable ``k``: its factors and
+    coefficient copies (``lines2d``: six arrays) on every level; ``auto`` runs
+    lines only for a constant ``k``, whose factors are one line long.
     """
     points = float(n) ** dim
     word = 8.0
@@ -129,7 +132,8 @@ def memory_bytes(method: str, dim: int, n: int, operator: str = "k",
     extra = _PCG_EXTRA if method == "mg-cg" else 0
     if _geometric(dim, n, bc, operator, coarsening):
         coarse = (3 + faces) / (2 ** dim - 1)  # u, f, r (and k) on all coarse levels
-        return int((3 + 4 + faces + coarse + extra) * points * word)
+        lines = 6 * 2 ** dim / (2 ** dim - 1) if smoother == "line" else 0
+        return int((3 + 4 + faces + coarse + lines + extra) * points * word)
     # Galerkin: level 0 u, r, temporaries, P weights, the compact stencil of the
     # set-up; coarse levels with 3^dim stencil entries, u, f, r and P weights.
     fraction = 1.0 if anisotropic else 1.0 / (2 ** dim - 1)

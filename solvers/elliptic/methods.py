@@ -183,9 +183,12 @@ def check_call(method: str, problem: GridProblem | None = None, *,
             coarsening = "semi"  # the size-independent checks only
         else:
             coarsening = mg.resolve_coarsening(problem, coarsening)
+        smoother = options.get("smoother", "auto")
+        if problem is None and smoother == "line":
+            smoother = "auto"  # where lines run depends on the problem
         dummy = problem if problem is not None else _dummy(2)
         mg.check_options(dummy, cycle, pre, post, options.get("fmg", False), coarsening,
-                         options.get("smoother", "auto"), options.get("x0"))
+                         smoother, options.get("x0"))
     omega = options.get("omega")
     if method in ("sor", "red-black") and omega is not None and problem is None:
         check_relaxation(method, _dummy(2), omega)

@@ -39,6 +39,22 @@ def test_solver_estimate_bounds_the_measured_peak(name, n, method):
     assert measured <= est <= 8 * measured, (measured, est)
 
 
+@pytest.mark.parametrize("method", ["multigrid", "mg-cg"])
+def test_line_smoother_estimate_bounds_the_measured_peak(method):
+    """Lines asked for on a variable k: a factor row per line on every level."""
+    prob = PROBLEMS["high-contrast"]
+    grid = prob.build(129)
+    kw = dict(stop="iterations", maxiter=2, coarsening="geometric", smoother="line")
+    solve(grid, method, **kw)
+    measured = peak_bytes(lambda: solve(grid, method, **kw))
+    est = budget.memory_bytes(method, 2, 129, prob.operator, "geometric", prob.bc,
+                              smoother="line")
+    assert measured <= est <= 8 * measured, (measured, est)
+    if method == "multigrid":  # without the smoother's arrays the estimate falls short
+        plain = budget.memory_bytes(method, 2, 129, prob.operator, "geometric", prob.bc)
+        assert plain < measured
+
+
 @pytest.mark.parametrize("name,n", [("poisson-2d", 129), ("high-contrast", 100),
                                     ("rotated-anisotropic", 65), ("poisson-3d", 33),
                                     ("laplace-box", 129)])
