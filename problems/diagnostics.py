@@ -24,7 +24,10 @@
   sum_j m_j W(|x - x_j|, h_j) on a periodic grid, and the area and perimeter
   of its {rho > threshold} region (contourpy marching squares), with
   ``squareness`` = (P - P_circle)/(P_square - P_circle) at the measured area
-  (1 for a square, 0 for a circle of the same area).
+  (1 for a square, 0 for a circle of the same area; unbounded above, since a
+  jagged contour is longer than the square's) and, given the exact region,
+  ``overlap`` = |R & Q| / |R | Q| (intersection over union: 1 for the exact
+  square, 0 when disjoint; a bounded measure of shape and position together).
 * :func:`pressure_blip` -- max |P - P*|/P* within ``reach`` smoothing lengths
   of the exact contact.
 """
@@ -245,8 +248,12 @@ def density_grid(positions, masses, h, kernel: str, cells: int, offset=(0.0, 0.0
     return rho.reshape(cells, cells)
 
 
-def threshold_shape(rho_grid, threshold: float) -> dict:
-    """Area, perimeter and squareness of {rho > threshold} on the unit-box grid."""
+def threshold_shape(rho_grid, threshold: float, exact=None) -> dict:
+    """Area, perimeter and squareness of {rho > threshold} on the unit-box grid.
+
+    ``exact`` (a boolean grid of the same shape, the region the threshold
+    should give) adds ``overlap``, the intersection over union (module notes).
+    """
     cells = rho_grid.shape[0]
     centres = (np.arange(cells) + 0.5) / cells
     gen = contourpy.contour_generator(centres, centres, rho_grid.T)
@@ -256,8 +263,17 @@ def threshold_shape(rho_grid, threshold: float) -> dict:
     p_circle = 2.0 * math.sqrt(math.pi * area)
     p_square = 4.0 * math.sqrt(area)
     squareness = (perimeter - p_circle) / (p_square - p_circle) if area > 0 else math.nan
-    return {"area": area, "perimeter": perimeter, "squareness": float(squareness),
-            "pieces": len(lines)}
+    out = {"area": area, "perimeter": perimeter, "squareness": float(squareness),
+           "pieces": len(lines)}
+    if exact is not None:
+        region, exact = rho_grid > threshold, np.asarray(exact, dtype=bool)
+        if exact.shape != region.shape:
+            raise ValueError(f"exact region has shape {exact.shape}; the grid is "
+                             f"{region.shape}")
+        union = np.count_nonzero(region | exact)
+        out["overlap"] = (float(np.count_nonzero(region & exact) / union) if union
+                          else math.nan)
+    return out
 
 
 def pressure_blip(x, pressure, h, x_contact: float, p_star: float, reach: float = 3.0) -> float:

@@ -52,7 +52,7 @@ class SquareProblem(Problem):
     output_step = 0.1  # probe cadence (a class attribute, not a parameter)
     source: str = "Saitoh & Makino (2013), ApJ 768, 44, sec. 4.1"
     requires: frozenset = field(default=frozenset({"hydro"}))
-    metrics: tuple = ("L1-density", "area", "perimeter", "squareness")
+    metrics: tuple = ("L1-density", "area", "perimeter", "squareness", "overlap")
     description: str = ("Square test, Saitoh & Makino (2013): density-4 square of side 1/2 "
                         "in density 1, P 2.5, gamma 5/3, periodic unit box, at rest; exact "
                         "answer the initial state; no viscosity. N (a multiple of 4) "
@@ -150,23 +150,29 @@ class SquareProblem(Problem):
                                                 / self.pressure)}
 
     def probe_scores(self, times, series, snapshots, kernel, resolution, completed) -> dict:
-        """L1(rho) at t = 0 and the end; area, perimeter, squareness of rho > threshold."""
+        """L1(rho) at t = 0 and the end; area, perimeter, squareness and overlap (with
+        the exact square) of rho > threshold."""
         l1 = series.get("L1_density", [])
         out = {"L1_density_t0": float(l1[0]) if len(l1) else math.nan,
                "L1_density_end": float(l1[-1]) if len(l1) else math.nan}
         shapes = {label: self.shape(snap, kernel, resolution) for label, snap in snapshots.items()}
         end = max(snapshots, key=lambda k: snapshots[k]["time"]) if shapes else None
-        for key in ("area", "perimeter", "squareness"):
+        for key in ("area", "perimeter", "squareness", "overlap"):
             out[f"{key}_end"] = shapes[end][key] if end and completed else math.nan
-        out["squareness_t0"] = shapes.get("t=0", {}).get("squareness", math.nan)
+        for key in ("squareness", "overlap"):
+            out[f"{key}_t0"] = shapes.get("t=0", {}).get(key, math.nan)
         return out
 
     def shape(self, snap: dict, kernel: str, resolution: int) -> dict:
-        """Area, perimeter, squareness of rho > threshold (grid follows the advection)."""
+        """Area, perimeter, squareness and overlap of rho > threshold (the grid
+        follows the advection, so the exact region is the square at t = 0)."""
         cells = SHAPE_CELLS_PER_SPACING * resolution
         shift = np.array(self.bulk_velocity) * snap["time"]
         rho = density_grid(snap["positions"] - shift, snap["masses"], snap["h"], kernel, cells)
-        return threshold_shape(rho, self.threshold)
+        centres = (np.arange(cells) + 0.5) / cells
+        gx, gy = np.meshgrid(centres, centres, indexing="ij")
+        exact = self.inside(np.column_stack((gx.ravel(), gy.ravel()))).reshape(cells, cells)
+        return threshold_shape(rho, self.threshold, exact)
 
 
 class SquareReference:

@@ -105,6 +105,29 @@ def test_threshold_shape_of_a_square_and_a_disc():
     assert abs(threshold_shape(disc, 2.5)["squareness"]) < 0.05
 
 
+def test_overlap_is_the_intersection_over_union_with_the_exact_square():
+    cells = 200
+    c = (np.arange(cells) + 0.5) / cells
+    x, y = np.meshgrid(c, c, indexing="ij")
+    exact = (abs(x - 0.5) < 0.25) & (abs(y - 0.5) < 0.25)
+    assert threshold_shape(np.where(exact, 4.0, 1.0), 2.5, exact)["overlap"] == 1.0
+    shifted = np.where((abs(x - 0.55) < 0.25) & (abs(y - 0.5) < 0.25), 4.0, 1.0)
+    # |R & Q| = 0.45 * 0.5, |R | Q| = 0.5 - 0.225
+    assert threshold_shape(shifted, 2.5, exact)["overlap"] == pytest.approx(
+        0.225 / 0.275, abs=0.005)
+    # the disc of the square's area: the square minus four circular segments
+    rad, half = math.sqrt(0.25 / math.pi), 0.25
+    segment = rad ** 2 * math.acos(half / rad) - half * math.sqrt(rad ** 2 - half ** 2)
+    inter = 0.25 - 4 * segment
+    disc = np.where(np.hypot(x - 0.5, y - 0.5) < rad, 4.0, 1.0)
+    assert threshold_shape(disc, 2.5, exact)["overlap"] == pytest.approx(
+        inter / (0.5 - inter), abs=0.005)
+    far = np.where((abs(x - 0.1) < 0.05) & (abs(y - 0.1) < 0.05), 4.0, 1.0)
+    assert threshold_shape(far, 2.5, exact)["overlap"] == 0.0
+    with pytest.raises(ValueError, match="exact region has shape"):
+        threshold_shape(disc, 2.5, exact[:10])
+
+
 def test_density_grid_of_a_uniform_lattice():
     n = 32
     c = (np.arange(n) + 0.5) / n
@@ -221,7 +244,8 @@ def test_contact_json_has_the_issue_schema(short_study):
     kh = out["variants"]["pressure-energy"]["kelvin-helmholtz"]
     assert {"status", "growth_rate", "linear_rate", "growth_ratio", "fit_window"} <= set(kh)
     sq = out["variants"]["density-energy"]["square"]
-    assert {"L1_density_t0", "L1_density_end", "squareness_end"} <= set(sq)
+    assert {"L1_density_t0", "L1_density_end", "squareness_end", "overlap_end"} <= set(sq)
+    assert 0.0 <= sq["overlap_t0"] <= 1.0
 
 
 def test_glass_study_cases_use_the_cached_glass(tmp_path, one_numba_thread):
