@@ -192,7 +192,17 @@ def star_to_full(S: np.ndarray, dim: int) -> np.ndarray:
     return full
 
 
-def _coarsen(S, off, shape, bc, dim, semi, fine, parallel, smoother, weights):
+def _axis_tables(memo: dict, n: int, bc: str, coarsen: bool):
+    """(split, fine tables, maps) of an axis, computed once per size in a build
+    (the axes of a square level, and often of the next, are alike)."""
+    key = (n, bool(coarsen))
+    if key not in memo:
+        sp = g.split_axis(n, bc, coarsen)
+        memo[key] = (sp, g.fine_tables(sp, n, bc), g.axis_maps(n, bc))
+    return memo[key]
+
+
+def _coarsen(S, off, shape, bc, dim, semi, fine, parallel, smoother, weights, memo):
     """One Galerkin coarsening step; returns the coarse level or None."""
     inner = tuple(slice(lo, hi) for lo, hi in fine.ranges)
     if math.prod(hi - lo for lo, hi in fine.ranges) <= COARSEST_UNKNOWNS:
@@ -200,8 +210,9 @@ def _coarsen(S, off, shape, bc, dim, semi, fine, parallel, smoother, weights):
     axes = g.choose_axes(shape, bc, g.axis_strengths(S, off, dim, inner), semi)
     if not any(axes):
         return None
-    splits = [g.split_axis(n, bc, c) for n, c in zip(shape, axes)]
-    maps = [g.axis_maps(n, bc) for n in shape]
+    per_axis = [_axis_tables(memo, n, bc, c) for n, c in zip(shape, axes)]
+    splits = [sp for sp, _, _ in per_axis]
+    maps = [m for _, _, m in per_axis]
     kinds = [sp.kind for sp in splits]
     nbrs = [a for m in maps for a in m[2:]]
     bounds = [b for m in maps for b in m[:2]]
@@ -217,7 +228,7 @@ def _coarsen(S, off, shape, bc, dim, semi, fine, parallel, smoother, weights):
                           smoother=smoother)
     g.zero_outside(Pw, splits, coarse.ranges)
     support = [a for sp in splits for a in (sp.sup, sp.supb, sp.supn)]
-    tables = [t for sp, n in zip(splits, shape) for t in g.fine_tables(sp, n, bc)]
+    tables = [t for _, tab, _ in per_axis for t in tab]
     fine_inner = [b for r in fine.ranges[1:] for b in r]
     par = bool(parallel) and math.prod(cshape) >= PARALLEL_MIN_POINTS
     kern = k.galerkin_par if par else k.galerkin_ser
@@ -258,9 +269,10 @@ def build_galerkin(problem: GridProblem, f: np.ndarray, u0: np.ndarray,
         if bc == "neumann":
             weights = [_axis_weights(n, bc) for _ in range(dim)]
     levels = [top]
+    memo: dict = {}
     while True:
         coarse = _coarsen(S, off, levels[-1].shape, bc, dim, semi, levels[-1], parallel,
-                          smoother, weights)
+                          smoother, weights, memo)
         if coarse is None:
             break
         levels.append(coarse)
