@@ -107,10 +107,11 @@ def memory_bytes(method: str, dim: int, n: int, operator: str = "k",
     """Peak extra bytes of one solve (module notes).
 
     ``anisotropic`` (grid-aligned or rotated ``K``) assumes the worst case of
-    semicoarsening, coarse levels as large as the fine grid in all. A line
-    smoother asked for by name may meet a variable ``k``: its factors and
-    coefficient copies (``lines2d``: six arrays) on every level; ``auto`` runs
-    lines only for a constant ``k``, whose factors are one line long.
+    semicoarsening, coarse levels as large as the fine grid in all. Line
+    smoothing adds its factors (``lines2d``: six arrays with coefficient
+    copies on a geometric level, one line long for a constant ``k``;
+    ``lines9``: four on a Galerkin level); ``auto`` runs lines on geometric
+    hierarchies only for a constant ``k``, on Galerkin ones for anisotropy.
     """
     points = float(n) ** dim
     word = 8.0
@@ -139,4 +140,7 @@ def memory_bytes(method: str, dim: int, n: int, operator: str = "k",
     fraction = 1.0 if anisotropic else 1.0 / (2 ** dim - 1)
     setup = 2 ** dim + (2 * dim + 1 if operator != "stencil" else 0)
     coarse = fraction * (3 ** dim + 3 + 2 ** dim)
-    return int((3 + 4 + faces + setup + coarse + extra + 2) * points * word)
+    lines = 0.0
+    if smoother == "line" or (smoother == "auto" and anisotropic and dim == 2):
+        lines = 6 + 4 * fraction  # level 0's factors and copies, the coarse factors
+    return int((3 + 4 + faces + setup + coarse + lines + extra + 2) * points * word)

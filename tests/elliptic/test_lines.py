@@ -177,8 +177,9 @@ def test_auto_chooses_lines_only_for_constant_grid_aligned_anisotropy():
     for name, (path, smoother) in cases.items():
         r = solve(PROBLEMS[name].build(33), "multigrid", rtol=1e-6)
         assert (r.info["coarsening"], r.info["smoother"]) == (path, smoother), name
-    r = solve(PROBLEMS["anisotropic"].build(100), "multigrid", rtol=1e-6)
-    assert r.info["coarsening"] == "semi"  # 100 does not coarsen evenly
+    for method in ("multigrid", "mg-cg"):  # 100 does not coarsen evenly: Galerkin
+        r = solve(PROBLEMS["anisotropic"].build(100), method, rtol=1e-6)
+        assert (r.info["coarsening"], r.info["smoother"]) == ("galerkin", "line")
 
 
 def test_mg_cg_with_lines_needs_no_more_iterations_than_multigrid():
@@ -189,8 +190,7 @@ def test_mg_cg_with_lines_needs_no_more_iterations_than_multigrid():
 
 
 @pytest.mark.parametrize("name,options,match", [
-    ("poisson-3d", dict(smoother="line"), "2-d geometric"),
-    ("anisotropic", dict(smoother="line", coarsening="semi"), "2-d geometric"),
+    ("poisson-3d", dict(smoother="line"), "line smoother is 2-d"),
     ("anisotropic", dict(smoother="lines"), "unknown smoother"),
 ])
 def test_line_smoother_refusals(name, options, match):
@@ -199,3 +199,103 @@ def test_line_smoother_refusals(name, options, match):
         solve(p, "multigrid", rtol=1e-6, **options)
     with pytest.raises(ValueError, match=match):
         check_call("mg-cg", p, rtol=1e-6, **options)
+
+
+# --- lines on the Galerkin (9-point) levels -----------------------------------------
+
+def _stencil_block_gauss_seidel(lev, u, f, axis, first):
+    """The zebra sweep by dense algebra on a StencilLevel (its own residual kernel)."""
+    u = u.copy()
+    (lox, hix), (loy, hiy) = lev.ranges
+    lo_line, hi_line, lo_pos, hi_pos = (lox, hix, loy, hiy) if axis == 1 else \
+        (loy, hiy, lox, hix)
+    zero, r = np.zeros(u.shape), np.zeros(u.shape)
+
+    def column(cell):
+        e = np.zeros(u.shape)
+        e[cell] = 1.0
+        lev.residual_of(e, zero, r)
+        return -r.copy()
+
+    for colour in (first, 1 - first):
+        for line in range(lo_line, hi_line):
+            if (line - lo_line) % 2 != colour:
+                continue
+            cells = [(line, q) if axis == 1 else (q, line) for q in range(lo_pos, hi_pos)]
+            cols = [column(c) for c in cells]
+            block = np.array([[col[x] for col in cols] for x in cells])
+            lev.residual_of(u, f, r)
+            du = np.linalg.solve(block, np.array([r[x] for x in cells]))
+            for cell, d in zip(cells, du):
+                u[cell] += d
+    return u
+
+
+@pytest.mark.parametrize("bc,n", [("dirichlet", 33), ("dirichlet", 30), ("neumann", 25),
+                                  ("periodic", 24)])
+def test_stencil_line_sweep_is_exact_block_gauss_seidel(bc, n):
+    from solvers.elliptic.multigrid.hierarchy import StencilLevel, build_galerkin
+    from solvers.elliptic.multigrid.lines9 import StencilLines
+
+    rng = np.random.default_rng(n)
+    p = _problem(rng, n, bc, "variable")
+    levels, _ = build_galerkin(p, p.f.copy(), p.initial_guess(), semi=False,
+                               smoother="line")
+    lev = levels[1]
+    assert isinstance(lev, StencilLevel) and lev.lines is not None
+    for axis in (0, 1):
+        for first in (0, 1):
+            u0, f0 = rng.standard_normal(lev.shape), rng.standard_normal(lev.shape)
+            if bc == "dirichlet":  # coarse corrections vanish on the boundary
+                u0[[0, -1], :] = 0.0
+                u0[:, [0, -1]] = 0.0
+            ref = _stencil_block_gauss_seidel(lev, u0, f0, axis, first)
+            lines, results = StencilLines(lev, axis), []
+            for nchunk in (1, 2):
+                lev.u[...], lev.f[...] = u0, f0
+                lines.sweep(first, nchunk)
+                results.append(lev.u.copy())
+            assert np.abs(results[0] - ref).max() <= 1e-12 * np.abs(ref).max()
+            assert np.array_equal(results[0], results[1])
+
+
+def test_odd_periodic_stencil_lines_are_refused_and_point_smoothed():
+    from solvers.elliptic.multigrid.hierarchy import build_galerkin
+    from solvers.elliptic.multigrid.lines9 import StencilLines
+
+    p = _problem(np.random.default_rng(2), 26, "periodic", "aniso")
+    levels, _ = build_galerkin(p, p.f.copy(), p.initial_guess(), semi=False,
+                               smoother="line")
+    odd = [lev for lev in levels[1:-1] if lev.shape[0] % 2]
+    assert odd and all(lev.lines is None for lev in odd)  # 13 lines: point GS there
+    with pytest.raises(ValueError, match="even number of periodic lines"):
+        StencilLines(odd[0], 1)
+
+
+@pytest.mark.parametrize("eps", [1.0, 1e-1, 1e-2, 1e-3, 1e-4])
+def test_galerkin_line_factor_on_an_uneven_size(eps):
+    """n = 100 (no geometric hierarchy): full Galerkin coarsening with lines, target
+    <= 0.2 (measured 0.01-0.04 at rtol 1e-8)."""
+    from solvers.elliptic.multigrid.hierarchy import build_galerkin
+
+    p = PROBLEMS[f"anisotropic@eps={eps:g}"].build(100)
+    z = np.zeros(p.f.shape)
+    q = GridProblem(f=z, h=p.h, boundary=z, k=p.k)
+    u = q.initial_guess(np.random.default_rng(1).standard_normal(z.shape))
+    levels, coarse = build_galerkin(q, q.f, u, semi=False, smoother="line")
+    r = [levels[0].residual()]
+    for _ in range(5):
+        cycle(levels, coarse, 0, "V", 2, 2, False)
+        r.append(levels[0].residual())
+    fac = np.array(r[1:]) / np.array(r[:-1])
+    assert levels[1].shape == (51, 51)  # full coarsening
+    assert fac[1:].max() <= 0.2, fac
+
+
+@pytest.mark.parametrize("bc", BCS)
+def test_galerkin_line_preconditioner_is_symmetric_and_definite(bc):
+    rng = np.random.default_rng(4)
+    p = _problem(rng, 40 if bc == "periodic" else 33, bc, "variable")
+    prec = VCyclePreconditioner(p, 2, 2, False, "galerkin", "line")
+    assert any(lev.lines is not None for lev in prec.levels[1:-1])
+    _assert_symmetric_negative(prec, p.f.shape, p.weights(), bc, rng)

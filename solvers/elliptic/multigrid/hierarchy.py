@@ -34,6 +34,8 @@ from . import galerkin as g
 from . import stencil2d as s2
 from . import stencil3d as s3
 from .levels import PARALLEL_MIN_POINTS, CoarseSolver, Level, LevelInterface
+from .lines2d import LineRelaxation, strong_axis
+from .lines9 import StencilLines
 
 COARSEST_UNKNOWNS = 64
 """Coarsening stops once a level has at most this many unknowns."""
@@ -277,4 +279,20 @@ def build_galerkin(problem: GridProblem, f: np.ndarray, u0: np.ndarray,
             break
         levels.append(coarse)
         S, off, weights = coarse.S, g.full_offsets(dim), None
+    if smoother == "line":
+        _attach_lines(levels)
     return levels, CoarseSolver(levels[-1])
+
+
+def _attach_lines(levels) -> None:
+    """Zebra lines along each level's strongly coupled axis (2-d; the coarsest
+    level is solved directly; odd periodic line counts keep point smoothing)."""
+    for lev in levels[:-1]:
+        if isinstance(lev, StencilLevel):
+            inner = tuple(slice(lo, hi) for lo, hi in lev.ranges)
+            sx, sy = g.axis_strengths(lev.S, g.full_offsets(2), 2, inner)
+            axis = 0 if sx > sy else 1
+            if lev.bc != "periodic" or lev.shape[1 - axis] % 2 == 0:
+                lev.lines = StencilLines(lev, axis)
+        else:
+            lev.lines = LineRelaxation(lev, strong_axis(lev.faces) if lev.general else 1)

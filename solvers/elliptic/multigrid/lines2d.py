@@ -61,12 +61,22 @@ def _factor_line(kl, kc, im, ip, fm, fp, lo, hi, L, vary, periodic, a, g, cq, z,
         a[Lf, q] = sub
         g[Lf, q] = diag  # the pivot, inverted below
         cq[Lf, q] = sup
-    alpha = 0.0
-    beta = 0.0
+    alpha = -kl[Lf, fm[lo]] if periodic else 0.0  # the corners (0, m-1), (m-1, 0)
+    beta = -kl[Lf, fp[hi - 1]] if periodic else 0.0
+    factor_row(a, g, cq, z, zs, Lf, m, periodic, alpha, beta)
+
+
+@njit(cache=True)
+def factor_row(a, g, cq, z, zs, Lf, m, periodic, alpha, beta):
+    """Factor, in place, the line matrix held in row ``Lf``: sub-diagonal ``a``,
+    diagonal ``g``, super-diagonal ``cq`` (and, periodic, the corners ``alpha`` at
+    (0, m-1) and ``beta`` at (m-1, 0): ``A = T' + u v^T``, Sherman-Morrison).
+
+    Leaves the multipliers ``a / pivot``, the inverse pivots, ``c / pivot`` and,
+    periodic, ``z = T'^{-1} u`` with its scalars (``line_factors``).
+    """
     gamma = 1.0
-    if periodic:  # corners (0, m-1) and (m-1, 0): A = T' + u v^T
-        alpha = -kl[Lf, fm[lo]]
-        beta = -kl[Lf, fp[hi - 1]]
+    if periodic:
         gamma = -g[Lf, 0]
         g[Lf, 0] -= gamma
         g[Lf, m - 1] -= alpha * beta / gamma

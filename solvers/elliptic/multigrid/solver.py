@@ -48,16 +48,19 @@ Coarsening
   robust for grid-aligned anisotropy.
 * ``"auto"`` (default): ``geometric`` for a constant coefficient (``k = 1``,
   or one constant per axis: the rediscretised coarse operators are then the
-  fine one's) on a size that coarsens evenly, ``semi`` otherwise (it coarsens
-  fully where the coupling is isotropic). ``info["coarsening"]`` says which ran.
+  fine one's) on a size that coarsens evenly; otherwise ``galerkin`` with line
+  smoothing for 2-d grid-aligned anisotropy (below), else ``semi`` (it
+  coarsens fully where the coupling is isotropic). ``info["coarsening"]`` says
+  which ran.
 
 Smoothers (``levels.SMOOTHERS``): ``"gs"`` red-black Gauss-Seidel (four or
 eight colours on the 9-/27-point Galerkin levels), ``"jacobi"`` damped
-Jacobi, ``"line"`` zebra line Gauss-Seidel along the strongly coupled axis
-(2-d geometric hierarchies: full coarsening stays robust for grid-aligned
-anisotropy). ``"auto"`` (default) is ``line`` on a 2-d geometric hierarchy
-whose weaker axis couples at most ``LINE_ANISOTROPY`` times the stronger,
-``gs`` otherwise; ``info["smoother"]`` says which ran.
+Jacobi, ``"line"`` zebra line Gauss-Seidel along each level's strongly
+coupled axis (2-d, every coarsening: full coarsening stays robust for
+grid-aligned anisotropy). ``"auto"`` (default) is ``line`` on a 2-d
+geometric or galerkin hierarchy whose weaker axis couples at most
+``LINE_ANISOTROPY`` times the stronger, ``gs`` otherwise;
+``info["smoother"]`` says which ran.
 
 ``parallel`` (default None or False: serial kernels; True runs large
 levels on all numba threads with identical results): serial is the default
@@ -133,7 +136,7 @@ def resolve_coarsening(problem: GridProblem, coarsening: str) -> str:
             return "geometric"
         except ValueError:
             pass
-    return "semi"
+    return "galerkin" if _wants_lines(problem) else "semi"
 
 
 def _axis_constants(problem: GridProblem) -> list[float] | None:
@@ -145,17 +148,20 @@ def _axis_constants(problem: GridProblem) -> list[float] | None:
     return values if all(np.all(ka == v) for ka, v in zip(k, values)) else None
 
 
+def _wants_lines(problem: GridProblem) -> bool:
+    """2-d, a compact operator, and the weak axis coupling at most
+    ``LINE_ANISOTROPY`` of the strong one (mean face coefficients)."""
+    if problem.dim != 2 or problem.stencil is not None or problem.k is None:
+        return False
+    means = sorted(float(np.mean(kf)) for kf in problem.face_coefficients())
+    return means[0] <= LINE_ANISOTROPY * means[-1]
+
+
 def resolve_smoother(problem: GridProblem, path: str, smoother: str) -> str:
     """The smoother that runs on ``path`` (module notes on ``"auto"``)."""
     if smoother != "auto":
         return smoother
-    if path != "geometric" or problem.dim != 2:
-        return "gs"
-    faces = problem.face_coefficients()
-    if faces is None:
-        return "gs"
-    means = sorted(float(np.mean(kf)) for kf in faces)
-    return "line" if means[0] <= LINE_ANISOTROPY * means[-1] else "gs"
+    return "line" if path != "semi" and _wants_lines(problem) else "gs"
 
 
 def check_options(problem: GridProblem, cycle: str = "V", pre: int = 2, post: int = 2,
@@ -181,11 +187,10 @@ def check_options(problem: GridProblem, cycle: str = "V", pre: int = 2, post: in
     if fmg and x0 is not None:
         raise ValueError("fmg builds its own initial guess; pass either x0 or fmg=True")
     path = resolve_coarsening(problem, coarsening)
-    if smoother == "line" and (problem.dim != 2 or path != "geometric"):
+    if smoother == "line" and problem.dim != 2:
         raise ValueError(
-            f"the line smoother runs on 2-d geometric levels; this is a {problem.dim}-d "
-            f"problem with {path} coarsening: use smoother 'gs' (with coarsening 'semi' "
-            "for anisotropy) or coarsening 'geometric' in 2-d")
+            f"the line smoother is 2-d (3-d anisotropy needs plane smoothing); this is a "
+            f"{problem.dim}-d problem: use smoother 'gs' with coarsening 'semi'")
     return cycle, bool(fmg), pre, post, path
 
 
