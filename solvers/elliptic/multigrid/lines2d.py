@@ -126,15 +126,12 @@ def line_factors(kl, kc, im, ip, fm, fp, lo, hi, vary, periodic):
     cq = np.zeros((rows, m))
     z = np.zeros((rows if periodic else 1, m))
     zs = np.zeros((rows if periodic else 1, 2))
-    if vary:
-        for L in range(lo, hi):
-            _factor_line(kl, kc, im, ip, fm, fp, lo, hi, L, 1, periodic, a, g, cq, z, zs)
-    else:
-        _factor_line(kl, kc, im, ip, fm, fp, lo, hi, lo, 0, periodic, a, g, cq, z, zs)
+    for L in range(lo, hi if vary else lo + 1):
+        _factor_line(kl, kc, im, ip, fm, fp, lo, hi, L, vary, periodic, a, g, cq, z, zs)
     return a, g, cq, z, zs
 
 
-@njit(cache=True, fastmath={"contract"})
+@njit(cache=True)
 def _line(u, f, kc, a, g, cq, z, zs, kl, im, ip, fm, fp, lo, hi, h2, L, colour, vary,
           bc):
     """Solve line ``L`` exactly for the current neighbouring lines (if its colour).
@@ -170,7 +167,7 @@ def _line(u, f, kc, a, g, cq, z, zs, kl, im, ip, fm, fp, lo, hi, h2, L, colour, 
             u[L, lo + q] -= s * z[Lf, q]
 
 
-@njit(cache=True, fastmath={"contract"})
+@njit(cache=True)
 def _line_pair(u, f, kc, a, g, cq, z, zs, kl, im, ip, fm, fp, lo, hi, h2, La, Lb, vary,
                bc):
     """:func:`_line` for two lines of one colour at once (``La < Lb``, not adjacent).
@@ -233,11 +230,13 @@ def _colour_run(u, f, kc, a, g, cq, z, zs, kl, im, ip, fm, fp, lo, hi, h2, start
 
 
 @njit(cache=True)
-def _zebra_serial(u, f, kc, a, g, cq, z, zs, kl, im, ip, fm, fp, lo, hi, h2, first, vary,
-                  bc):
-    """The serial zebra sweep, lines in pairs: first-colour lines ``L, L + 2``, then the
-    second-colour lines below ``L + 2`` (both neighbours new). Line ``lo`` of the
-    second colour goes last (on a periodic grid its lower neighbour is ``hi - 1``)."""
+def zebra_serial(u, f, kc, a, g, cq, z, zs, kl, im, ip, fm, fp, lo, hi, h2, first, vary,
+                 bc):
+    """A zebra sweep: the lines of colour ``first`` (parity of ``L - lo``), then the
+    others, in one pass over memory and two lines at a time: first-colour lines
+    ``L, L + 2``, then the second-colour lines below ``L + 2`` (both neighbours
+    new). Line ``lo`` of the second colour goes last (on a periodic grid its
+    lower neighbour is ``hi - 1``)."""
     second = 1 - first
     s = lo + second
     if s == lo:
@@ -261,22 +260,18 @@ def _zebra_serial(u, f, kc, a, g, cq, z, zs, kl, im, ip, fm, fp, lo, hi, h2, fir
 
 
 @njit(cache=True, parallel=True)
-def zebra_pair(u, f, kc, a, g, cq, z, zs, kl, im, ip, fm, fp, lo, hi, h2, first, vary,
-               bc, nchunk) -> None:
-    """A zebra sweep: the lines of colour ``first`` (parity of ``L - lo``), then the others.
+def zebra_threads(u, f, kc, a, g, cq, z, zs, kl, im, ip, fm, fp, lo, hi, h2, first, vary,
+                  bc, nchunk) -> None:
+    """The zebra sweep of :func:`zebra_serial` on ``nchunk`` threads, the same result.
 
-    The schedule is that of ``kernels2d.rbgs2_pair`` with lines for rows:
-    ``nchunk`` blocks of at least two lines, a block's first line done before
-    (first colour) and after (second colour) the blocks run. ``nchunk = 1``
-    is serial; every schedule gives the same result.
+    The schedule of ``kernels2d.rbgs2_pair`` with lines for rows: ``nchunk``
+    blocks of at least two lines, a block's first line done before (first
+    colour) and after (second colour) the blocks run. (A separate function, so
+    that serial solves never compile a parallel region.)
     """
     lines = hi - lo
     nchunk = max(1, min(nchunk, lines // 2))
     second = 1 - first
-    if nchunk == 1:
-        _zebra_serial(u, f, kc, a, g, cq, z, zs, kl, im, ip, fm, fp, lo, hi, h2, first,
-                      vary, bc)
-        return
     for c in prange(nchunk):
         s = lo + (lines * c) // nchunk
         _line(u, f, kc, a, g, cq, z, zs, kl, im, ip, fm, fp, lo, hi, h2, s, first, vary, bc)
@@ -344,5 +339,9 @@ class LineRelaxation:
         """One zebra sweep, the lines of colour ``first`` first."""
         lev = self.level
         u, f = (lev.u, lev.f) if self.axis == 1 else (lev.u.T, lev.f.T)
-        zebra_pair(u, f, self.kc, *self.factors, self.kl, lev.im, lev.ip, lev.fm, lev.fp,
-                   lev.lo, lev.hi, lev.h2, first, self.vary, self.bc, nchunk)
+        args = (u, f, self.kc, *self.factors, self.kl, lev.im, lev.ip, lev.fm, lev.fp,
+                lev.lo, lev.hi, lev.h2, first, self.vary, self.bc)
+        if nchunk > 1:
+            zebra_threads(*args, nchunk)
+        else:
+            zebra_serial(*args)

@@ -82,23 +82,25 @@ def _line9(u, f, T, a, g, cq, z, zs, imL, ipL, imp, ipp, lop, hip, L, periodic):
             u[L, lop + q] -= s * z[L, q]
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def zebra9(u, f, T, a, g, cq, z, zs, imL, ipL, imp, ipp, loL, hiL, lop, hip, periodic,
-           first, par) -> None:
-    """The lines of colour ``first``, then the others; ``par`` runs each colour's
-    lines on all threads (the same result)."""
+           first) -> None:
+    """The lines of colour ``first``, then the others."""
     for c in range(2):
-        colour = first if c == 0 else 1 - first
-        start = loL + colour
-        count = (hiL - start + 1) // 2
-        if par:
-            for t in prange(count):
-                _line9(u, f, T, a, g, cq, z, zs, imL, ipL, imp, ipp, lop, hip,
-                       start + 2 * t, periodic)
-        else:
-            for t in range(count):
-                _line9(u, f, T, a, g, cq, z, zs, imL, ipL, imp, ipp, lop, hip,
-                       start + 2 * t, periodic)
+        start = loL + (first if c == 0 else 1 - first)
+        for L in range(start, hiL, 2):
+            _line9(u, f, T, a, g, cq, z, zs, imL, ipL, imp, ipp, lop, hip, L, periodic)
+
+
+@njit(cache=True, parallel=True)
+def zebra9_threads(u, f, T, a, g, cq, z, zs, imL, ipL, imp, ipp, loL, hiL, lop, hip,
+                   periodic, first) -> None:
+    """:func:`zebra9` with each colour's lines on all threads (the same result)."""
+    for c in range(2):
+        start = loL + (first if c == 0 else 1 - first)
+        for t in prange((hiL - start + 1) // 2):
+            _line9(u, f, T, a, g, cq, z, zs, imL, ipL, imp, ipp, lop, hip, start + 2 * t,
+                   periodic)
 
 
 class StencilLines:
@@ -131,5 +133,6 @@ class StencilLines:
         """One zebra sweep, the lines of colour ``first`` first."""
         lev = self.level
         u, f = (lev.u, lev.f) if self.axis == 1 else (lev.u.T, lev.f.T)
-        zebra9(u, f, self._stencil(), *self.factors, *self.maps, *self.ranges,
-               self.periodic, first, int(nchunk > 1))
+        kern = zebra9_threads if nchunk > 1 else zebra9
+        kern(u, f, self._stencil(), *self.factors, *self.maps, *self.ranges, self.periodic,
+             first)
