@@ -282,7 +282,7 @@ class BlockStepSimulation(SPHSimulation):
                        self.slab_start, self.slab_members, self.n_colours, self.kid,
                        self.dim, self.box_lo, self.box_hi, self.periodic, self._alpha,
                        self._beta, self._viscosity, self._u_spec, self._pressure,
-                       self._alpha_u, self._conductivity, acc, du_t, du_v, drho, vsig)
+                       self._alpha_u, self._conduction, acc, du_t, du_v, drho, vsig)
         self._acc[active] = acc[active]
         self._du_thermo[active] = du_t[active]
         self._du_visc[active] = du_v[active]

@@ -17,7 +17,9 @@ with B the Balsara factor (1 where the switch is off) and Wbar the mean of
 W(h_i) and W(h_j).
 
 Artificial conductivity (Price 2008), for the density formulations, with
-the pressure-difference signal velocity v_sig,u = sqrt(|P_i - P_j| / rho_bar_ij):
+the pressure-difference signal velocity v_sig,u = sqrt(|P_i - P_j| / rho_bar_ij)
+(``use_conductivity = 1``) or the velocity one |v_ij . r_ij| / r_ij (``2``;
+``SchemeConfig.conductivity_signal``):
 
     dU_i  += m_i sum_j m_j alpha_u,ij v_sig,u (u_i - u_j) / rho_bar_ij * dWbar_ij/dr
 
@@ -127,7 +129,10 @@ def _row(i, pos, vel, mass, xw, rho, h, q_factor, c_corr, sound_speed, balsara, 
         cond = 0.0
         if use_conductivity:
             rho_bar = 0.5 * (rho_i + rho[j])
-            vsig_u = np.sqrt(abs(p_i - pressure[j]) / rho_bar)
+            if use_conductivity == 1:
+                vsig_u = np.sqrt(abs(p_i - pressure[j]) / rho_bar)
+            else:  # the approach or recession speed
+                vsig_u = abs(vdr)
             a_u = 0.5 * (au_i + alpha_u[j])
             cond = ((mi * mj) * a_u * vsig_u * (u_i - u_spec[j])
                     / rho_bar * (0.5 * (dwi + dwj)))
@@ -191,8 +196,9 @@ def compute_forces(pos, vel, mass, xw, rho, h, q_factor, c_corr, f_gradh,
     alpha_u : ndarray
         Per-particle conductivity strength (read only with ``use_conductivity``;
         may be empty otherwise).
-    use_conductivity : bool
-        When False, no conduction term is evaluated at all.
+    use_conductivity : int
+        0: no conduction term is evaluated at all; 1: the pressure signal
+        velocity; 2: the velocity one (module notes).
     acc : ndarray, shape (N, 3)
         Output acceleration.
     du_thermo, du_visc : ndarray

@@ -12,6 +12,10 @@ from solvers.sph.kernels import KERNELS, Kernel, get_kernel
 _UNIT_BALL = {1: 2.0, 2: math.pi, 3: 4.0 * math.pi / 3.0}
 
 
+CONDUCTIVITY_SIGNALS = ("pressure", "velocity")
+"""Signal velocities of the artificial conductivity (``SchemeConfig.conductivity_signal``)."""
+
+
 @dataclass(frozen=True)
 class SchemeConfig:
     """An SPH scheme: what to evolve and how.
@@ -53,6 +57,13 @@ class SchemeConfig:
         With conductivity: each particle's strength follows the Price (2008)
         switch in [0, alpha_u] (:mod:`solvers.sph.conductivity`); False keeps
         the constant alpha_u everywhere.
+    conductivity_signal : {"pressure", "velocity"}
+        The conduction signal velocity: ``"pressure"``, sqrt(|P_i - P_j| /
+        rho_bar_ij) (Price 2008: it acts on pressure blips at contacts, and
+        along any pressure gradient, hydrostatic ones included), or
+        ``"velocity"``, |v_ij . r_ij| / r_ij (Wadsley, Veeravalli & Couchman
+        2008; Price 2012: none in a fluid at rest, whatever its pressure
+        profile). ``CONDUCTIVITY_SIGNALS`` lists them.
     block_steps : solvers.sph.block_steps.BlockSteps or None
         Individual power-of-two time steps with their options; None (the
         default) is the global step, cheaper when the steps are nearly equal.
@@ -73,6 +84,7 @@ class SchemeConfig:
     conductivity: bool = False
     alpha_u: float = 1.0
     conductivity_switch: bool = True
+    conductivity_signal: str = "pressure"
     block_steps: object | None = None
 
     def __post_init__(self) -> None:
@@ -84,6 +96,9 @@ class SchemeConfig:
             raise ValueError(f"eta must be in [0.5, 4], got {self.eta}")
         if self.n_neighbours is not None and not self.n_neighbours > 1:
             raise ValueError(f"n_neighbours must be > 1, got {self.n_neighbours}")
+        if self.conductivity_signal not in CONDUCTIVITY_SIGNALS:
+            raise ValueError(f"unknown conductivity_signal {self.conductivity_signal!r}; "
+                             f"allowed: {', '.join(CONDUCTIVITY_SIGNALS)}")
         if self.conductivity and not self.formulation_spec.density_based:
             raise ValueError("artificial conductivity is an option for the density "
                              "formulations (density-energy, density-entropy) only")

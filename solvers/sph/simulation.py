@@ -39,7 +39,7 @@ from solvers.sph.integrator import (
 )
 from solvers.sph.neighbours import STATUS_OK, build_pair_list
 from solvers.sph.particle_order import ParticleOrder
-from solvers.sph.scheme import SchemeConfig
+from solvers.sph.scheme import CONDUCTIVITY_SIGNALS, SchemeConfig
 from solvers.sph.state import ParticleSet
 from solvers.sph.status import (  # the statuses are also this module's names
     BOX_TOO_SMALL,
@@ -97,6 +97,9 @@ class SPHSimulation(ParticleOrder, ThreadChoice):
         self._h_max_iterations = int(scheme.h_max_iterations)
         self._viscosity, self._conductivity = bool(scheme.viscosity), bool(scheme.conductivity)
         self._switch = self._conductivity and bool(scheme.conductivity_switch)
+        # The force loop's conduction code: 0 none, 1 pressure signal, 2 velocity signal.
+        self._conduction = (0 if not self._conductivity
+                            else 1 + CONDUCTIVITY_SIGNALS.index(scheme.conductivity_signal))
         self.n = n = particles.n
         self._pos = np.zeros((n, 3))  # (N, 3) whatever dim: one compiled specialisation
         self._pos[:, : self.dim] = particles.positions
@@ -261,7 +264,7 @@ class SPHSimulation(ParticleOrder, ThreadChoice):
                        self.neigh, self.slab_start, self.slab_members, self.n_colours,
                        self.kid, self.dim, self.box_lo, self.box_hi, self.periodic,
                        self._alpha, self._beta, self._viscosity,
-                       self._u_spec, self._pressure, self._alpha_u, self._conductivity,
+                       self._u_spec, self._pressure, self._alpha_u, self._conduction,
                        self._acc, self._du_thermo, self._du_visc, self._drho_dt, self._vsig)
 
     def _rate_density(self, e_state: np.ndarray) -> np.ndarray:

@@ -138,12 +138,14 @@ def test_inviscid_rates_have_no_dissipation(formulation, scene):
 DENSITY_FORMS = [f for f in FORMS if FORMULATIONS[f].density_based]
 
 
-@pytest.mark.parametrize("switch", [True, False], ids=["switch", "constant"])
+@pytest.mark.parametrize("switch,signal", [(True, "pressure"), (False, "pressure"),
+                                           (True, "velocity")],
+                         ids=["switch", "constant", "velocity-signal"])
 @pytest.mark.parametrize("viscosity", [False, True], ids=["inviscid", "viscous"])
 @pytest.mark.parametrize("formulation", DENSITY_FORMS)
 @given(scene=scenes(u_spread=(1.5, 3.0)))
 def test_conduction_conserves_energy_and_produces_entropy(formulation, viscosity, switch,
-                                                          scene):
+                                                          signal, scene):
     """Artificial conductivity moves heat between particles: it conserves
     momentum and energy to round-off, and, with K_ij <= 0 the pair
     coefficient, sum_i dU_i / u_i = -sum_pairs K_ij (u_i - u_j)^2 / (u_i u_j)
@@ -151,7 +153,8 @@ def test_conduction_conserves_energy_and_produces_entropy(formulation, viscosity
     switch the per-particle strengths lie in [0, alpha_u]."""
     sim, r = simulate(scene.build(), scene.scheme(formulation, viscosity=viscosity,
                                                   conductivity=True,
-                                                  conductivity_switch=switch), scene.gamma)
+                                                  conductivity_switch=switch,
+                                                  conductivity_signal=signal), scene.gamma)
     assert np.all((sim.alpha_u >= 0.0) & (sim.alpha_u <= sim.scheme.alpha_u))
     assert _momentum_residual(sim, r["acceleration"]) <= MOMENTUM_RTOL
     assert _energy_residual(sim, r) <= ENERGY_RTOL

@@ -61,6 +61,38 @@ def test_switch_decays_without_a_source_and_grows_with_one():
     assert alpha[-1] == 1.0  # clipped at alpha_u
 
 
+def test_velocity_signal_conducts_only_where_particles_approach_or_recede():
+    """At rest, a u step (a pressure step at uniform density) conducts with the
+    pressure signal sqrt(|dP|/rho) and not with the velocity one |v_ij . r_ij|/r;
+    a compressive flow switches the velocity signal on, with the same energy
+    bookkeeping (the conduction terms sum to zero)."""
+    step = _slab(lambda x: np.where(np.abs(x - 0.5) < 0.25, 1.0, 4.0))
+    rates = {}
+    for signal in ("pressure", "velocity"):
+        scheme = SchemeConfig("density-energy", viscosity=False, conductivity=True,
+                              conductivity_switch=False, conductivity_signal=signal)
+        sim = SPHSimulation(step, scheme, 5.0 / 3.0)
+        assert sim.initialise() == "ok"
+        rates[signal] = sim.mass * sim.rates()["du_visc_dt"]
+    assert np.abs(rates["pressure"]).max() > 0.0
+    assert np.all(rates["velocity"] == 0.0)
+    moving = make_particle_set(step.positions, 0.1 * np.sin(2 * np.pi * step.positions),
+                               step.masses, step.internal_energy, step.h, (0.0,), (1.0,),
+                               (True,))
+    scheme = SchemeConfig("density-energy", viscosity=False, conductivity=True,
+                          conductivity_switch=False, conductivity_signal="velocity")
+    sim = SPHSimulation(moving, scheme, 5.0 / 3.0)
+    assert sim.initialise() == "ok"
+    cond = sim.mass * sim.rates()["du_visc_dt"]
+    assert np.abs(cond).max() > 0.0
+    assert abs(cond.sum()) <= 1e-12 * np.abs(cond).sum()
+
+
+def test_unknown_conductivity_signal_is_refused():
+    with pytest.raises(ValueError, match="unknown conductivity_signal 'sound'"):
+        SchemeConfig("density-energy", conductivity=True, conductivity_signal="sound")
+
+
 def test_constant_alpha_u_is_kept_as_an_option():
     scheme = SchemeConfig("density-energy", conductivity=True, conductivity_switch=False,
                           alpha_u=0.7)
