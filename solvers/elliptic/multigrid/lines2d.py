@@ -1,4 +1,8 @@
-"""Zebra line Gauss-Seidel for 2-d geometric levels (grid-aligned anisotropy).
+"""Zebra line Gauss-Seidel for 2-d ``Level`` grids (grid-aligned anisotropy).
+
+``Level`` grids are the geometric hierarchy's and the finest level of a
+Galerkin one with a compact operator; the Galerkin coarse levels have their
+own line kernels (:mod:`solvers.elliptic.multigrid.lines9`).
 
 Point smoothing cannot reduce the error modes that are smooth along a strongly
 coupled axis: with ``eps u_xx + u_yy`` the coupling along y is ``1/eps`` times
@@ -13,8 +17,9 @@ couples a line only to the lines beside it, so the lines of one colour are
 independent. A sweep does colour ``first`` then the other in one pass over
 memory (the second colour of line ``L - 1`` follows the first colour of line
 ``L``), and the reverse sweep (the other colour first) is its adjoint, so a
-symmetric cycle stays a symmetric preconditioner. Smoothed geometric levels
-have an even number of periodic lines, so colours never meet across a seam.
+symmetric cycle stays a symmetric preconditioner. An odd periodic size, where
+colours would meet across the seam, is refused (smoothed geometric periodic
+levels are even, and an odd periodic Galerkin grid is a stencil level).
 
 Index space ``[L, p]``: ``L`` numbers the lines, ``p`` the positions along
 them. Lines along axis 1 are the array rows; lines along axis 0 are passed as
