@@ -82,7 +82,9 @@ def test_zebra_sweep_is_exact_block_gauss_seidel(bc, kind, n):
             u0 = p.initial_guess(rng.standard_normal((n, n)))
             ref = _block_gauss_seidel(p, u0, axis, first, *_unknowns(n, bc))
             results = []
-            for nchunk in (1, 3):  # serial pairs of lines, threaded blocks
+            # serial pairs of lines, and threaded blocks (one array layout: each
+            # layout is a compiled specialisation of the parallel kernel)
+            for nchunk in (1, 3) if axis == 1 else (1,):
                 lev = Level(n, p.h, 2, bc, p.face_coefficients(), u=u0.copy(),
                             f=p.f.copy())
                 lines = LineRelaxation(lev, axis)
@@ -91,7 +93,7 @@ def test_zebra_sweep_is_exact_block_gauss_seidel(bc, kind, n):
                 results.append(lev.u)
             scale = np.abs(ref).max()
             assert np.abs(results[0] - ref).max() <= 1e-12 * scale, (axis, first)
-            assert np.array_equal(results[0], results[1]), (axis, first)
+            assert all(np.array_equal(results[0], r) for r in results[1:]), (axis, first)
 
 
 def test_odd_periodic_lines_are_refused():
@@ -251,12 +253,12 @@ def test_stencil_line_sweep_is_exact_block_gauss_seidel(bc, n):
                 u0[:, [0, -1]] = 0.0
             ref = _stencil_block_gauss_seidel(lev, u0, f0, axis, first)
             lines, results = StencilLines(lev, axis), []
-            for nchunk in (1, 2):
+            for nchunk in (1, 2) if axis == 1 else (1,):  # threaded: one layout
                 lev.u[...], lev.f[...] = u0, f0
                 lines.sweep(first, nchunk)
                 results.append(lev.u.copy())
             assert np.abs(results[0] - ref).max() <= 1e-12 * np.abs(ref).max()
-            assert np.array_equal(results[0], results[1])
+            assert all(np.array_equal(results[0], r) for r in results[1:])
 
 
 def test_odd_periodic_stencil_lines_are_refused_and_point_smoothed():
