@@ -34,7 +34,7 @@ from . import galerkin as g
 from . import stencil2d as s2
 from . import stencil3d as s3
 from .levels import PARALLEL_MIN_POINTS, CoarseSolver, Level, LevelInterface
-from .lines2d import LineRelaxation, strong_axis
+from .lines2d import level_lines
 from .lines9 import StencilLines
 
 COARSEST_UNKNOWNS = 64
@@ -295,4 +295,4 @@ def _attach_lines(levels) -> None:
             if lev.bc != "periodic" or lev.shape[1 - axis] % 2 == 0:
                 lev.lines = StencilLines(lev, axis)
         else:
-            lev.lines = LineRelaxation(lev, strong_axis(lev.faces) if lev.general else 1)
+            lev.lines = level_lines(lev)

@@ -22,7 +22,7 @@ from . import kernels2d as k2
 from . import kernels3d as k3
 from . import stencil2d as s2
 from . import stencil3d as s3
-from .lines2d import LineRelaxation, strong_axis
+from .lines2d import level_lines
 
 MAX_COARSE_UNKNOWNS = 1024
 """Largest unknown count of the coarsest level (solved by a dense inverse)."""
@@ -41,9 +41,10 @@ Laplacian); the same value on the Galerkin levels."""
 SMOOTHERS = ("gs", "jacobi", "line")
 """``gs``: red-black (multicolour on 9-/27-point levels) Gauss-Seidel, the
 post-smoothing reversed in symmetric cycles; ``jacobi``: damped point Jacobi
-(``JACOBI_OMEGA``), self-adjoint; ``line``: zebra line Gauss-Seidel along the
-strongly coupled axis (:mod:`solvers.elliptic.multigrid.lines2d`; 2-d
-geometric levels), the colours reversed in symmetric cycles."""
+(``JACOBI_OMEGA``), self-adjoint; ``line``: zebra line Gauss-Seidel along each
+level's strongly coupled axis (2-d; :mod:`solvers.elliptic.multigrid.lines2d`
+on grids, :mod:`~solvers.elliptic.multigrid.lines9` on Galerkin levels), the
+colours reversed in symmetric cycles."""
 RED, BLACK = 0, 1
 
 
@@ -58,7 +59,7 @@ class LevelInterface:
 
     transfer = None
     smoother = "gs"
-    lines = None  # lines2d.LineRelaxation of a level smoothed by lines
+    lines = None  # the line smoother (lines2d / lines9) of a level smoothed by lines
 
     def smooth(self, sweeps: int, reverse: bool) -> None:
         """``sweeps`` smoothing steps; ``reverse`` runs the adjoint order."""
@@ -317,9 +318,8 @@ def build_levels(problem: GridProblem, f: np.ndarray, u0: np.ndarray,
     for lev in levels:
         lev.smoother = smoother
     if smoother == "line":
-        axis = strong_axis(levels[0].faces) if levels[0].general else 1
         for lev in levels[:-1]:  # the coarsest level is solved directly
-            lev.lines = LineRelaxation(lev, axis)
+            lev.lines = level_lines(lev)
     return levels, CoarseSolver(levels[-1])
 
 

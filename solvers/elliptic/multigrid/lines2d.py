@@ -307,6 +307,11 @@ def strong_axis(faces) -> int:
     return 0 if means[0] > means[1] else 1
 
 
+def level_lines(level) -> "LineRelaxation":
+    """Lines along the level's strongly coupled axis (rows where ``k = 1``)."""
+    return LineRelaxation(level, strong_axis(level.faces) if level.general else 1)
+
+
 class LineRelaxation:
     """Zebra line Gauss-Seidel on a 2-d geometric ``Level``, lines along ``axis``.
 

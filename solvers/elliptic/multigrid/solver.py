@@ -130,7 +130,7 @@ def resolve_coarsening(problem: GridProblem, coarsening: str) -> str:
         return "geometric"
     if coarsening != "auto":
         return coarsening
-    if problem.stencil is None and _axis_constants(problem) is not None:
+    if problem.stencil is None and _constant_per_axis(problem):
         try:
             coarsening_sizes(problem.n, problem.dim, problem.bc)
             return "geometric"
@@ -139,13 +139,12 @@ def resolve_coarsening(problem: GridProblem, coarsening: str) -> str:
     return "galerkin" if _wants_lines(problem) else "semi"
 
 
-def _axis_constants(problem: GridProblem) -> list[float] | None:
-    """The coefficient of each axis where ``k`` is constant per axis, else None."""
+def _constant_per_axis(problem: GridProblem) -> bool:
+    """Whether ``k`` is absent or constant along each axis (isotropic or per axis)."""
     if problem.k is None:
-        return [1.0] * problem.dim
-    k = problem.k if problem.k.ndim == problem.dim + 1 else [problem.k] * problem.dim
-    values = [float(ka.flat[0]) for ka in k]
-    return values if all(np.all(ka == v) for ka, v in zip(k, values)) else None
+        return True
+    k = problem.k if problem.k.ndim == problem.dim + 1 else [problem.k]
+    return all(np.all(ka == ka.flat[0]) for ka in k)
 
 
 def _wants_lines(problem: GridProblem) -> bool:
