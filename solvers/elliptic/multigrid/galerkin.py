@@ -13,8 +13,8 @@ in the solver's sign (``L``-form, negative centre) and symmetric. Couplings
 of unknowns to Dirichlet boundary nodes may be present (level 0: they carry
 the boundary data); they multiply zero corrections on every coarse level.
 
-Splitting (:func:`split_axis`)
-------------------------------
+Splitting (:func:`axis_tables`)
+-------------------------------
 Along a coarsened axis, fine node ``i`` is a C node when ``i`` is even or is
 the last node of a non-periodic axis; the others are F nodes, each with C
 nodes at ``i - 1`` and ``i + 1`` (its "-" and "+" parents). A non-periodic
@@ -44,7 +44,7 @@ The coarse operator is ``P^T A P`` on the coarse unknowns: a symmetric
 kernels compute each fine row of ``A P`` once (3^dim values, on the coarse
 nodes around the fine node's "-" parents) and gather ``P^T`` of those rows
 per coarse node, so that the work per fine node does not grow with its
-number of parents. They walk small per-axis tables (:func:`fine_tables`)
+number of parents. They walk small per-axis tables (:func:`axis_tables`)
 instead of testing C/F kinds and wrap-around in their inner loops.
 """
 
@@ -55,6 +55,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 SEMI_THETA = 0.5
 """Semicoarsening: an axis is coarsened when its mean coupling is at least
@@ -89,11 +90,25 @@ def axis_maps(n: int, bc: str) -> tuple[int, int, np.ndarray, np.ndarray]:
     wall has a zero coupling across it, a Dirichlet boundary node is not an
     unknown), so every index stays in range.
     """
-    i = np.arange(n, dtype=np.int64)
+    im, ip = _maps(n, bc == "periodic")
     if bc == "periodic":
-        return 0, n, (i - 1) % n, (i + 1) % n
+        return 0, n, im, ip
     lo, hi = (1, n - 1) if bc == "dirichlet" else (0, n)
-    return lo, hi, np.maximum(i - 1, 0), np.minimum(i + 1, n - 1)
+    return lo, hi, im, ip
+
+
+@njit(cache=True)
+def _maps(n, periodic):
+    im = np.empty(n, dtype=np.int64)
+    ip = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        if periodic:
+            im[i] = (i - 1) % n
+            ip[i] = (i + 1) % n
+        else:
+            im[i] = max(i - 1, 0)
+            ip[i] = min(i + 1, n - 1)
+    return im, ip
 
 
 def can_coarsen(n: int, bc: str) -> bool:
@@ -128,96 +143,159 @@ class AxisSplit:
     supn: np.ndarray
 
 
-def split_axis(n: int, bc: str, coarsen: bool) -> AxisSplit:
-    """Split an axis of ``n`` nodes (``coarsen`` False: every node is a C node)."""
-    i = np.arange(n, dtype=np.int64)
-    if not coarsen:
-        sup = np.zeros((n, 3), dtype=np.int64)
-        sup[:, 0] = i
-        return AxisSplit(n, np.zeros(n, np.int64), i.copy(), i.copy(), sup,
-                         np.zeros((n, 3), np.int64), np.ones(n, np.int64))
-    is_c = i % 2 == 0
-    if bc != "periodic":
-        is_c[-1] = True
-    fine_of = np.flatnonzero(is_c)
-    nc = fine_of.size
-    cidx = np.full(n, -1, dtype=np.int64)
-    cidx[fine_of] = np.arange(nc)
-    _, _, im, ip = axis_maps(n, bc)
-    pm = np.where(is_c, cidx, cidx[im])
-    pp = np.where(is_c, cidx, cidx[ip])
-    if np.any(pm < 0) or np.any(pp < 0):  # an F node next to an F node
-        raise AssertionError("C/F splitting left an F node without C neighbours")
-    sup = np.zeros((nc, 3), dtype=np.int64)
-    supb = np.zeros((nc, 3), dtype=np.int64)
-    sup[:, 0] = fine_of
-    # Each coarse node's F children in the order (F node ascending, "-" parent
-    # before "+"): a stable sort of the (parent, child, bit) list by parent.
-    f = np.flatnonzero(~is_c)
-    parent = np.stack([pm[f], pp[f]], axis=1).ravel()
-    child = np.repeat(f, 2)
-    bit = np.tile(np.array([0, 1], dtype=np.int64), f.size)
-    order = np.argsort(parent, kind="stable")
-    parent, child, bit = parent[order], child[order], bit[order]
-    counts = np.bincount(parent, minlength=nc)
-    if counts.max(initial=0) > 2:
-        raise AssertionError("C/F splitting gave a coarse node more than two F children")
-    slot = 1 + np.arange(parent.size) - np.repeat(np.cumsum(counts) - counts, counts)
-    sup[parent, slot] = child
-    supb[parent, slot] = bit
-    return AxisSplit(nc, (~is_c).astype(np.int64), pm, pp, sup, supb, 1 + counts)
-
-
-def fine_tables(sp: AxisSplit, n: int, bc: str) -> tuple[np.ndarray, ...]:
-    """Per-axis tables of the Galerkin product (``P^T A P`` kernels).
+def axis_tables(n: int, bc: str, coarsen: bool) -> tuple[AxisSplit, tuple[np.ndarray, ...]]:
+    """The C/F splitting of an axis (``coarsen`` False: every node is a C node)
+    and its tables of the Galerkin product (``P^T A P`` kernels).
 
     For fine node ``i`` and stencil step ``o`` in (-1, 0, 1): ``nb[i, o+1]`` is
     the neighbour ``q = i + o`` and ``rel[i, o+1, k] - 1`` the offset of its
     parent ``k`` (bit ``k``) from the "-" parent of ``i``, in -1..1 (periodic
     offsets wrapped). A C node has one parent: its ``k = 1`` entry is 1 (a
     valid index) and its weights on that corner are zero.
+
+    Returns
+    -------
+    (AxisSplit, (nb, rel))
+
+    Raises
+    ------
+    AssertionError
+        The splitting broke one of its invariants (an F node without C
+        neighbours, a coarse node with more than two F children, a parent
+        beyond the coarse neighbourhood): a bug, never bad input.
     """
-    _, _, im, ip = axis_maps(n, bc)
-    i = np.arange(n, dtype=np.int64)
-    q = np.stack([im, i, ip], axis=1)  # (n, 3)
-    nq = 1 + sp.kind[q]
-    d = np.stack([sp.pm[q], sp.pp[q]], axis=2) - sp.pm[:, None, None]
-    if bc == "periodic":
-        d = np.where(d > 1, d - sp.nc, np.where(d < -1, d + sp.nc, d))
-    used = np.arange(2)[None, None, :] < nq[..., None]
-    if np.any(np.abs(d[used]) > 1):
-        raise AssertionError("Galerkin product: parent beyond the coarse neighbourhood")
-    rel = np.where(used, d + 1, 1).astype(np.int64)
-    return np.ascontiguousarray(q), rel
+    im, ip = _maps(n, bc == "periodic")
+    out = _split_kernel(n, bc == "periodic", bool(coarsen), im, ip)
+    err, nc, kind, pm, pp, sup, supb, supn, nb, rel = out
+    if err:
+        raise AssertionError(_SPLIT_ERRORS[err])
+    return AxisSplit(int(nc), kind, pm, pp, sup, supb, supn), (nb, rel)
+
+
+_SPLIT_ERRORS = {1: "C/F splitting left an F node without C neighbours",
+                 2: "C/F splitting gave a coarse node more than two F children",
+                 3: "Galerkin product: parent beyond the coarse neighbourhood"}
+
+
+@njit(cache=True)
+def _split_kernel(n, periodic, coarsen, im, ip):
+    """C/F splitting (module notes) and the tables of :func:`axis_tables`;
+    the first value is 0, or the code of the invariant that failed."""
+    kind = np.zeros(n, dtype=np.int64)
+    if coarsen:
+        for i in range(n):
+            kind[i] = i % 2
+        if not periodic:
+            kind[n - 1] = 0
+    cidx = np.full(n, -1, dtype=np.int64)
+    nc = 0
+    for i in range(n):
+        if kind[i] == 0:
+            cidx[i] = nc
+            nc += 1
+    pm = np.empty(n, dtype=np.int64)
+    pp = np.empty(n, dtype=np.int64)
+    sup = np.zeros((nc, 3), dtype=np.int64)
+    supb = np.zeros((nc, 3), dtype=np.int64)
+    supn = np.ones(nc, dtype=np.int64)
+    nb = np.empty((n, 3), dtype=np.int64)
+    rel = np.ones((n, 3, 2), dtype=np.int64)
+    err = 0
+    for i in range(n):
+        if kind[i] == 0:
+            pm[i] = pp[i] = cidx[i]
+            sup[cidx[i], 0] = i
+        else:
+            pm[i] = cidx[im[i]]
+            pp[i] = cidx[ip[i]]
+            if pm[i] < 0 or pp[i] < 0:
+                err = 1
+    if err:
+        return err, nc, kind, pm, pp, sup, supb, supn, nb, rel
+    # Each coarse node's F children in the order (F node ascending, "-" parent
+    # before "+").
+    for i in range(n):
+        if kind[i] == 1:
+            for bit in range(2):
+                parent = pm[i] if bit == 0 else pp[i]
+                slot = supn[parent]
+                if slot > 2:
+                    return 2, nc, kind, pm, pp, sup, supb, supn, nb, rel
+                sup[parent, slot] = i
+                supb[parent, slot] = bit
+                supn[parent] = slot + 1
+    for i in range(n):
+        nb[i, 0] = im[i]
+        nb[i, 1] = i
+        nb[i, 2] = ip[i]
+        for o in range(3):
+            q = nb[i, o]
+            for k in range(1 + kind[q]):
+                d = (pm[q] if k == 0 else pp[q]) - pm[i]
+                if periodic:
+                    if d > 1:
+                        d -= nc
+                    elif d < -1:
+                        d += nc
+                if d < -1 or d > 1:
+                    return 3, nc, kind, pm, pp, sup, supb, supn, nb, rel
+                rel[i, o, k] = d + 1
+    return 0, nc, kind, pm, pp, sup, supb, supn, nb, rel
 
 
 def zero_outside(Pw: np.ndarray, splits, coarse_ranges) -> None:
     """Zero the weights on coarse parents that are not unknowns (Dirichlet
     boundary nodes, whose correction is zero), so that no kernel tests it."""
     dim = len(splits)
-    for a, (sp, (lo, hi)) in enumerate(zip(splits, coarse_ranges)):
-        for bit, parent in ((0, sp.pm), (1, sp.pp)):
-            outside = np.flatnonzero((parent < lo) | (parent >= hi))
-            if outside.size == 0:
-                continue
-            index = [slice(None)] * dim
-            index[a] = outside
-            for c in range(2 ** dim):
-                if (c >> (dim - 1 - a)) & 1 == bit:
-                    Pw[c][tuple(index)] = 0.0
+    pad = 3 - dim
+    parents = [a for sp in splits for a in (sp.pm, sp.pp)] + [_ZERO_INDEX] * (2 * pad)
+    bounds = [b for r in coarse_ranges for b in r] + [0, 1] * pad
+    _zero_outside(Pw.reshape(Pw.shape + (1,) * pad), dim, *parents, *bounds)
+
+
+_ZERO_INDEX = np.zeros(1, dtype=np.int64)
+
+
+@njit(cache=True)
+def _zero_outside(Pw, dim, pmx, ppx, pmy, ppy, pmz, ppz, lox, hix, loy, hiy, loz, hiz):
+    for c in range(Pw.shape[0]):
+        bx = (c >> (dim - 1)) & 1
+        by = (c >> (dim - 2)) & 1 if dim > 1 else 0
+        bz = c & 1 if dim > 2 else 0
+        for i in range(Pw.shape[1]):
+            X = ppx[i] if bx else pmx[i]
+            outx = X < lox or X >= hix
+            for j in range(Pw.shape[2]):
+                Y = ppy[j] if by else pmy[j]
+                outy = outx or Y < loy or Y >= hiy
+                for l in range(Pw.shape[3]):
+                    Z = ppz[l] if bz else pmz[l]
+                    if outy or Z < loz or Z >= hiz:
+                        Pw[c, i, j, l] = 0.0
 
 
 def axis_strengths(S: np.ndarray, off: np.ndarray, dim: int, inner: tuple) -> np.ndarray:
     """Mean absolute coupling of the unknowns along each axis (``inner``: their slice)."""
+    pad = 3 - dim
+    bounds = [b for sl in inner for b in (sl.start, sl.stop)] + [0, 1] * pad
+    return _strengths(S.reshape(S.shape + (1,) * pad), off, dim, *bounds)
+
+
+@njit(cache=True)
+def _strengths(S, off, dim, lox, hix, loy, hiy, loz, hiz):
     out = np.zeros(dim)
-    planes = np.abs(S[(slice(None),) + tuple(inner)])
+    count = (hix - lox) * (hiy - loy) * (hiz - loz)
     for s in range(S.shape[0]):
-        if not off[s].any():
+        if off[s, 0] == 0 and off[s, 1] == 0 and off[s, 2] == 0:
             continue
-        m = float(planes[s].mean())
+        total = 0.0
+        for i in range(lox, hix):
+            for j in range(loy, hiy):
+                for l in range(loz, hiz):
+                    total += abs(S[s, i, j, l])
         for a in range(dim):
-            if off[s, a]:
-                out[a] += m
+            if off[s, a] != 0:
+                out[a] += total / count
     return out
 
 

@@ -199,8 +199,8 @@ def _axis_tables(memo: dict, n: int, bc: str, coarsen: bool):
     (the axes of a square level, and often of the next, are alike)."""
     key = (n, bool(coarsen))
     if key not in memo:
-        sp = g.split_axis(n, bc, coarsen)
-        memo[key] = (sp, g.fine_tables(sp, n, bc), g.axis_maps(n, bc))
+        sp, tables = g.axis_tables(n, bc, coarsen)
+        memo[key] = (sp, tables, g.axis_maps(n, bc))
     return memo[key]
 
 

@@ -279,32 +279,33 @@ def interp_weights(S, off, centre, kx, ky, imx, ipx, imy, ipy, lox, hix, loy, hi
 def _ap_row(S, off, Pw, nbx, relx, nby, rely, loy, hiy, i, B) -> None:
     """``B[j, r]``: row ``p = (i, j)`` of ``A P`` on the coarse nodes around p's
     "-" parents, ``r = (dx + 1) * 4 + dy + 1`` for offsets ``dx, dy`` in -1..1
-    (``galerkin.fine_tables``); the entries with ``dx`` or ``dy`` = 2 stay zero.
+    (``galerkin.axis_tables``); the entries with ``dx`` or ``dy`` = 2 stay zero.
 
     Every neighbour's four corner weights are used: those of a missing parent
     are zero (and its ``rel`` a valid index), so the loop has no branches.
     """
     ns = S.shape[0]
     for j in range(loy, hiy):
-        b = B[j]
         for r in range(16):
-            b[r] = 0.0
-        for s in range(ns):
+            B[j, r] = 0.0
+    # Offsets outside, columns inside: each entry still sums over s in order.
+    for s in range(ns):
+        ox = off[s, 0] + 1
+        oy = off[s, 1] + 1
+        qx = nbx[i, ox]
+        x0 = relx[i, ox, 0] * 4
+        x1 = relx[i, ox, 1] * 4
+        for j in range(loy, hiy):
             av = S[s, i, j]
             if av == 0.0:
                 continue
-            ox = off[s, 0] + 1
-            oy = off[s, 1] + 1
-            qx = nbx[i, ox]
             qy = nby[j, oy]
-            x0 = relx[i, ox, 0] * 4
-            x1 = relx[i, ox, 1] * 4
             y0 = rely[j, oy, 0]
             y1 = rely[j, oy, 1]
-            b[x0 + y0] += av * Pw[0, qx, qy]
-            b[x0 + y1] += av * Pw[1, qx, qy]
-            b[x1 + y0] += av * Pw[2, qx, qy]
-            b[x1 + y1] += av * Pw[3, qx, qy]
+            B[j, x0 + y0] += av * Pw[0, qx, qy]
+            B[j, x0 + y1] += av * Pw[1, qx, qy]
+            B[j, x1 + y0] += av * Pw[2, qx, qy]
+            B[j, x1 + y1] += av * Pw[3, qx, qy]
 
 
 def _galerkin_py(S, off, Pw, supx, supbx, supnx, supy, supby, supny, nbx, relx, nby,
@@ -316,16 +317,33 @@ def _galerkin_py(S, off, Pw, supx, supbx, supnx, supy, supby, supny, nbx, relx, 
         # each is computed once per chunk however many coarse rows use it.
         B = np.empty((4, ny, 16))
         tag = np.full(4, -1, dtype=np.int64)
+        slot = np.empty(3, dtype=np.int64)  # the B row of each child row of I
         for I in range(loxc + (rows * c) // nchunk, loxc + (rows * (c + 1)) // nchunk):
             for a in range(supnx[I]):
                 i = supx[I, a]
-                bx = supbx[I, a]
-                slot = i % 4
-                if tag[slot] != i:
-                    _ap_row(S, off, Pw, nbx, relx, nby, rely, loy, hiy, i, B[slot])
-                    tag[slot] = i
-                Bi = B[slot]
-                for J in range(loyc, hiyc):
+                k = -1
+                for q in range(4):
+                    if tag[q] == i:
+                        k = q
+                if k < 0:
+                    # Not cached: a slot that no earlier child row of I holds
+                    # (a periodic seam gives coarse row 0 the rows 0, 1, n-1).
+                    k = i % 4
+                    for _ in range(a):
+                        for q in range(a):
+                            if slot[q] == k:
+                                k = (k + 1) % 4
+                    _ap_row(S, off, Pw, nbx, relx, nby, rely, loy, hiy, i, B[k])
+                    tag[k] = i
+                slot[a] = k
+            for J in range(loyc, hiyc):
+                # The nine entries of C = (I, J) summed in registers, in the
+                # order (fine row, fine column) of its children.
+                s0 = s1 = s2 = s3 = s4 = s5 = s6 = s7 = s8 = 0.0
+                for a in range(supnx[I]):
+                    i = supx[I, a]
+                    bx = supbx[I, a]
+                    Bi = B[slot[a]]
                     for t in range(supny[J]):
                         j = supy[J, t]
                         by = supby[J, t]
@@ -336,11 +354,25 @@ def _galerkin_py(S, off, Pw, supx, supbx, supnx, supy, supby, supny, nbx, relx, 
                         # D - C = rel - bit (an F node's row lies on its parents'
                         # side, so nothing is lost below dx + bx = 0).
                         b = Bi[j]
-                        for dx in range(3):
-                            r = (dx + bx) * 4 + by
-                            Sc[dx * 3, I, J] += w * b[r]
-                            Sc[dx * 3 + 1, I, J] += w * b[r + 1]
-                            Sc[dx * 3 + 2, I, J] += w * b[r + 2]
+                        r = bx * 4 + by
+                        s0 += w * b[r]
+                        s1 += w * b[r + 1]
+                        s2 += w * b[r + 2]
+                        s3 += w * b[r + 4]
+                        s4 += w * b[r + 5]
+                        s5 += w * b[r + 6]
+                        s6 += w * b[r + 8]
+                        s7 += w * b[r + 9]
+                        s8 += w * b[r + 10]
+                Sc[0, I, J] = s0
+                Sc[1, I, J] = s1
+                Sc[2, I, J] = s2
+                Sc[3, I, J] = s3
+                Sc[4, I, J] = s4
+                Sc[5, I, J] = s5
+                Sc[6, I, J] = s6
+                Sc[7, I, J] = s7
+                Sc[8, I, J] = s8
 
 
 galerkin_par = njit(cache=True, parallel=True)(_galerkin_py)
