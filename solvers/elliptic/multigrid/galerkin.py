@@ -258,32 +258,38 @@ _ZERO_INDEX = np.zeros(1, dtype=np.int64)
 
 @njit(cache=True)
 def _zero_outside(Pw, dim, pmx, ppx, pmy, ppy, pmz, ppz, lox, hix, loy, hiy, loz, hiz):
+    nx, ny, nz = Pw.shape[1], Pw.shape[2], Pw.shape[3]
     for c in range(Pw.shape[0]):
         bx = (c >> (dim - 1)) & 1
-        by = (c >> (dim - 2)) & 1 if dim > 1 else 0
+        by = (c >> (dim - 2)) & 1
         bz = c & 1 if dim > 2 else 0
-        for i in range(Pw.shape[1]):
+        # Only the planes whose parent on this corner lies outside.
+        for i in range(nx):
             X = ppx[i] if bx else pmx[i]
-            outx = X < lox or X >= hix
-            for j in range(Pw.shape[2]):
-                Y = ppy[j] if by else pmy[j]
-                outy = outx or Y < loy or Y >= hiy
-                for l in range(Pw.shape[3]):
-                    Z = ppz[l] if bz else pmz[l]
-                    if outy or Z < loz or Z >= hiz:
-                        Pw[c, i, j, l] = 0.0
+            if X < lox or X >= hix:
+                Pw[c, i, :, :] = 0.0
+        for j in range(ny):
+            Y = ppy[j] if by else pmy[j]
+            if Y < loy or Y >= hiy:
+                Pw[c, :, j, :] = 0.0
+        for l in range(nz):
+            Z = ppz[l] if bz else pmz[l]
+            if Z < loz or Z >= hiz:
+                Pw[c, :, :, l] = 0.0
 
 
 def axis_strengths(S: np.ndarray, off: np.ndarray, dim: int, inner: tuple) -> np.ndarray:
     """Mean absolute coupling of the unknowns along each axis (``inner``: their slice)."""
+    # Padded axes go first, so that the innermost loop is a long one.
     pad = 3 - dim
-    bounds = [b for sl in inner for b in (sl.start, sl.stop)] + [0, 1] * pad
-    return _strengths(S.reshape(S.shape + (1,) * pad), off, dim, *bounds)
+    bounds = [0, 1] * pad + [b for sl in inner for b in (sl.start, sl.stop)]
+    S4 = S.reshape(S.shape[:1] + (1,) * pad + S.shape[1:])
+    return _strengths(S4, np.roll(off, pad, axis=1), *bounds)[pad:]
 
 
 @njit(cache=True)
-def _strengths(S, off, dim, lox, hix, loy, hiy, loz, hiz):
-    out = np.zeros(dim)
+def _strengths(S, off, lox, hix, loy, hiy, loz, hiz):
+    out = np.zeros(3)
     count = (hix - lox) * (hiy - loy) * (hiz - loz)
     for s in range(S.shape[0]):
         if off[s, 0] == 0 and off[s, 1] == 0 and off[s, 2] == 0:
@@ -293,7 +299,7 @@ def _strengths(S, off, dim, lox, hix, loy, hiy, loz, hiz):
             for j in range(loy, hiy):
                 for l in range(loz, hiz):
                     total += abs(S[s, i, j, l])
-        for a in range(dim):
+        for a in range(3):
             if off[s, a] != 0:
                 out[a] += total / count
     return out

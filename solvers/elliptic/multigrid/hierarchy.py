@@ -33,7 +33,8 @@ from ..grid import GridProblem
 from . import galerkin as g
 from . import stencil2d as s2
 from . import stencil3d as s3
-from .levels import PARALLEL_MIN_POINTS, CoarseSolver, Level, LevelInterface
+from .coarsest import CoarseSolver
+from .levels import PARALLEL_MIN_POINTS, Level, LevelInterface
 from .lines2d import level_lines
 from .lines9 import StencilLines
 

@@ -32,13 +32,36 @@ from numba import njit, prange
 
 
 @njit(cache=True)
+def _row0(u, f, h2, i, colour):
+    """The ``general == 0`` row of :func:`_row` (Dirichlet, ``k = 1``)."""
+    n = u.shape[0]
+    for j in range(1 + (i + 1 + colour) % 2, n - 1, 2):
+        u[i, j] = 0.25 * (u[i - 1, j] + u[i + 1, j] + u[i, j - 1]
+                          + u[i, j + 1] - h2 * f[i, j])
+
+
+@njit(cache=True)
+def _pair0(u, f, h2, first):
+    """The serial ``general == 0`` schedule of :func:`rbgs2_pair`, apart so that
+    its small row loop is inlined (1.7x faster at 100^2 than through ``_row``)."""
+    lo = 1
+    hi = u.shape[0] - 1
+    second = 1 - first
+    _row0(u, f, h2, lo, first)
+    for i in range(lo + 1, hi):
+        _row0(u, f, h2, i, first)
+        if i - 1 > lo:
+            _row0(u, f, h2, i - 1, second)
+    if hi - 1 > lo:
+        _row0(u, f, h2, hi - 1, second)
+    _row0(u, f, h2, lo, second)
+
+
+@njit(cache=True)
 def _row(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, i, colour, general):
     """Gauss-Seidel update of the unknowns of colour ``colour`` in row i."""
     if general == 0:
-        n = u.shape[0]
-        for j in range(1 + (i + 1 + colour) % 2, n - 1, 2):
-            u[i, j] = 0.25 * (u[i - 1, j] + u[i + 1, j] + u[i, j - 1]
-                              + u[i, j + 1] - h2 * f[i, j])
+        _row0(u, f, h2, i, colour)
         return
     a = im[i]
     b = ip[i]
@@ -87,6 +110,9 @@ def rbgs2_pair(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, first, general,
     rows = hi - lo
     nchunk = max(1, min(nchunk, rows // 2))
     second = 1 - first
+    if nchunk == 1 and general == 0:
+        _pair0(u, f, h2, first)
+        return
     if nchunk == 1:
         _row(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, lo, first, general)
         for i in range(lo + 1, hi):
@@ -159,6 +185,22 @@ def _res_row(u, f, r, kx, ky, im, ip, fm, fp, lo, hi, ih2, i, general):
     return s
 
 
+@njit(cache=True)
+def _residual0(u, f, r, ih2):
+    """The serial ``general == 0`` loop of :func:`residual2`, apart so that its
+    row loop is inlined (as :func:`_pair0`); the same sums in the same order."""
+    total = 0.0
+    for i in range(1, u.shape[0] - 1):
+        s = 0.0
+        for j in range(1, u.shape[1] - 1):
+            v = f[i, j] - ih2 * (u[i - 1, j] + u[i + 1, j] + u[i, j - 1]
+                                 + u[i, j + 1] - 4.0 * u[i, j])
+            r[i, j] = v
+            s += v * v
+        total += s
+    return total
+
+
 @njit(cache=True, parallel=True)
 def residual2(u, f, r, kx, ky, im, ip, fm, fp, lo, hi, ih2, general, par) -> float:
     """r = f - L u on the unknowns (other entries untouched); returns ||r||_2^2.
@@ -171,6 +213,8 @@ def residual2(u, f, r, kx, ky, im, ip, fm, fp, lo, hi, ih2, general, par) -> flo
     # No array expressions here: under parallel=True they would start a
     # parallel region even on the serial path.
     total = 0.0
+    if general == 0 and not par:
+        return _residual0(u, f, r, ih2)
     if par:
         acc = np.empty(u.shape[0])
         for i in prange(lo, hi):

@@ -22,6 +22,7 @@ from . import kernels2d as k2
 from . import kernels3d as k3
 from . import stencil2d as s2
 from . import stencil3d as s3
+from .coarsest import CoarseSolver
 from .lines2d import level_lines
 
 MAX_COARSE_UNKNOWNS = 1024
@@ -249,69 +250,6 @@ class Level(LevelInterface):
         """
         kern = k2.prolong2 if self.dim == 2 else k3.prolong3
         kern(coarse.u, self.u, coarse.ip, self.lo, self.hi, int(add), self.par)
-
-
-class CoarseSolver:
-    """Dense direct solve of the coarsest level's correction equation.
-
-    The matrix is assembled by applying the level's own residual kernel to
-    probe vectors, so it is exactly the operator the smoother sees. Every
-    operator here couples a node to its 3^dim neighbourhood only, so one probe
-    is the sum of the unit vectors of a colour (``idx mod 3`` per axis; the
-    index itself along a periodic axis whose length 3 does not divide): each
-    row then meets at most one column of the probe, and its entry is that
-    column's coefficient, bit for bit as with one unit vector at a time.
-    Periodic and Neumann levels are singular (constants); the pseudo-inverse
-    returns the minimum-norm solution of a compatible right-hand side.
-    """
-
-    def __init__(self, level: LevelInterface):
-        self.level = level
-        shape = level.u.shape
-        grids = np.meshgrid(*[np.arange(lo, hi) for lo, hi in level.ranges],
-                            indexing="ij")
-        node = [g.ravel() for g in grids]
-        self.index = np.ravel_multi_index(node, shape)
-        m = self.index.size
-        position = np.full(level.u.size, -1, dtype=np.int64)
-        position[self.index] = np.arange(m)
-        periodic = level.bc == "periodic"
-        period = [n if periodic and n % 3 else 3 for n in shape]
-        mat = np.zeros((m, m))
-        e, zero, r = (np.zeros(shape) for _ in range(3))
-        for colour in np.ndindex(*period):
-            on = np.ones(m, dtype=bool)
-            for a, k in enumerate(period):
-                on &= node[a] % k == colour[a]
-            e.flat[self.index[on]] = 1.0
-            level.residual_of(e, zero, r)  # -L e (f = 0)
-            e.flat[self.index[on]] = 0.0
-            # Each row's one column of this colour, where it is a neighbour.
-            col, near = [], np.ones(m, dtype=bool)
-            for a, (k, n) in enumerate(zip(period, shape)):
-                if k == 3:
-                    step = (colour[a] - node[a]) % 3
-                    q = node[a] + np.where(step == 2, -1, step)
-                else:
-                    q = np.full(m, colour[a])
-                if periodic:
-                    q = q % n
-                    d = (q - node[a]) % n
-                    near &= (d <= 1) | (d == n - 1)
-                else:
-                    near &= (q >= 0) & (q < n)
-                col.append(np.where(near, q, 0))
-            cols = np.where(near, position[np.ravel_multi_index(col, shape)], -1)
-            rows = np.flatnonzero(cols >= 0)
-            mat[rows, cols[rows]] = -r.flat[self.index[rows]]
-        singular = level.bc != "dirichlet"
-        self.inverse = np.linalg.pinv(mat) if singular else np.linalg.inv(mat)
-
-    def solve(self) -> None:
-        """``u += L^{-1} (f - L u)`` on the coarsest level."""
-        lev = self.level
-        lev.residual()
-        lev.u.flat[self.index] += self.inverse @ lev.r.flat[self.index]
 
 
 def build_levels(problem: GridProblem, f: np.ndarray, u0: np.ndarray,
