@@ -32,36 +32,56 @@ from numba import njit, prange
 
 
 @njit(cache=True)
-def _row0(u, f, h2, i, colour):
-    """The ``general == 0`` row of :func:`_row` (Dirichlet, ``k = 1``)."""
-    n = u.shape[0]
-    for j in range(1 + (i + 1 + colour) % 2, n - 1, 2):
-        u[i, j] = 0.25 * (u[i - 1, j] + u[i + 1, j] + u[i, j - 1]
-                          + u[i, j + 1] - h2 * f[i, j])
+def _row_direct(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, i, colour):
+    """A Dirichlet row of :func:`_row`, direct indexing along j: ``k = 1`` when
+    ``kx`` is None (``general == 0``; compiled apart, so the test costs
+    nothing), else face coefficients (``general == 2``).
+
+    Columns start at the literal 1 (``lo`` of a Dirichlet axis), so that numba
+    can prove ``j - 1 >= 0`` and drops its negative-index wrap-around test,
+    which halves the time at 100^2."""
+    if kx is None:
+        for j in range(1 + (i + 1 + colour) % 2, hi, 2):
+            u[i, j] = 0.25 * (u[i - 1, j] + u[i + 1, j] + u[i, j - 1]
+                              + u[i, j + 1] - h2 * f[i, j])
+        return
+    a = im[i]
+    b = ip[i]
+    fa = fm[i]
+    fb = fp[i]
+    for j in range(1 + (i + 1 + colour) % 2, hi, 2):
+        w0 = kx[fa, j]
+        w1 = kx[fb, j]
+        w2 = ky[i, j - 1]
+        w3 = ky[i, j]
+        u[i, j] = (w0 * u[a, j] + w1 * u[b, j] + w2 * u[i, j - 1] + w3 * u[i, j + 1]
+                   - h2 * f[i, j]) / (w0 + w1 + w2 + w3)
 
 
 @njit(cache=True)
-def _pair0(u, f, h2, first):
-    """The serial ``general == 0`` schedule of :func:`rbgs2_pair`, apart so that
-    its small row loop is inlined (1.7x faster at 100^2 than through ``_row``)."""
-    lo = 1
-    hi = u.shape[0] - 1
+def _pair_direct(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, first):
+    """The serial schedule of :func:`rbgs2_pair` on :func:`_row_direct` rows,
+    apart so that the small row loop is inlined (1.7x faster at 100^2 than
+    through the branches of ``_row``)."""
     second = 1 - first
-    _row0(u, f, h2, lo, first)
+    _row_direct(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, lo, first)
     for i in range(lo + 1, hi):
-        _row0(u, f, h2, i, first)
+        _row_direct(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, i, first)
         if i - 1 > lo:
-            _row0(u, f, h2, i - 1, second)
+            _row_direct(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, i - 1, second)
     if hi - 1 > lo:
-        _row0(u, f, h2, hi - 1, second)
-    _row0(u, f, h2, lo, second)
+        _row_direct(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, hi - 1, second)
+    _row_direct(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, lo, second)
 
 
 @njit(cache=True)
 def _row(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, i, colour, general):
     """Gauss-Seidel update of the unknowns of colour ``colour`` in row i."""
     if general == 0:
-        _row0(u, f, h2, i, colour)
+        _row_direct(u, f, None, None, im, ip, fm, fp, lo, hi, h2, i, colour)
+        return
+    if general == 2:  # Dirichlet with coefficients: the maps are j - 1, j + 1, j
+        _row_direct(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, i, colour)
         return
     a = im[i]
     b = ip[i]
@@ -74,15 +94,6 @@ def _row(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, i, colour, general):
         for j in range(lo + (i + lo + colour) % 2, hi, 2):
             u[i, j] = (cx * u[a, j] + cx * u[b, j] + cy * u[i, j - 1] + cy * u[i, j + 1]
                        - h2 * f[i, j]) / den
-        return
-    if general == 2:  # Dirichlet with coefficients: the maps are j - 1, j + 1, j
-        for j in range(lo + (i + lo + colour) % 2, hi, 2):
-            w0 = kx[fa, j]
-            w1 = kx[fb, j]
-            w2 = ky[i, j - 1]
-            w3 = ky[i, j]
-            u[i, j] = (w0 * u[a, j] + w1 * u[b, j] + w2 * u[i, j - 1] + w3 * u[i, j + 1]
-                       - h2 * f[i, j]) / (w0 + w1 + w2 + w3)
         return
     for j in range(lo + (i + lo + colour) % 2, hi, 2):
         w0 = kx[fa, j]
@@ -111,7 +122,10 @@ def rbgs2_pair(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, first, general,
     nchunk = max(1, min(nchunk, rows // 2))
     second = 1 - first
     if nchunk == 1 and general == 0:
-        _pair0(u, f, h2, first)
+        _pair_direct(u, f, None, None, im, ip, fm, fp, lo, hi, h2, first)
+        return
+    if nchunk == 1 and general == 2:
+        _pair_direct(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, first)
         return
     if nchunk == 1:
         _row(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, lo, first, general)
@@ -141,16 +155,38 @@ def rbgs2_pair(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, first, general,
 
 
 @njit(cache=True)
-def _res_row(u, f, r, kx, ky, im, ip, fm, fp, lo, hi, ih2, i, general):
+def _res_row_direct(u, f, r, kx, ky, im, ip, fm, fp, lo, hi, ih2, i):
+    """A Dirichlet row of :func:`_res_row` (``kx`` None: ``k = 1``; as
+    :func:`_row_direct`, columns from the literal 1); returns its sum of squares."""
     s = 0.0
-    if general == 0:
-        n = u.shape[0]
-        for j in range(1, n - 1):
+    if kx is None:
+        for j in range(1, hi):
             v = f[i, j] - ih2 * (u[i - 1, j] + u[i + 1, j] + u[i, j - 1]
                                  + u[i, j + 1] - 4.0 * u[i, j])
             r[i, j] = v
             s += v * v
         return s
+    a = im[i]
+    b = ip[i]
+    fa = fm[i]
+    fb = fp[i]
+    for j in range(1, hi):
+        uc = u[i, j]
+        lu = (kx[fa, j] * (u[a, j] - uc) + kx[fb, j] * (u[b, j] - uc)
+              + ky[i, j - 1] * (u[i, j - 1] - uc) + ky[i, j] * (u[i, j + 1] - uc))
+        v = f[i, j] - ih2 * lu
+        r[i, j] = v
+        s += v * v
+    return s
+
+
+@njit(cache=True)
+def _res_row(u, f, r, kx, ky, im, ip, fm, fp, lo, hi, ih2, i, general):
+    if general == 0:
+        return _res_row_direct(u, f, r, None, None, im, ip, fm, fp, lo, hi, ih2, i)
+    if general == 2:
+        return _res_row_direct(u, f, r, kx, ky, im, ip, fm, fp, lo, hi, ih2, i)
+    s = 0.0
     a = im[i]
     b = ip[i]
     fa = fm[i]
@@ -166,15 +202,6 @@ def _res_row(u, f, r, kx, ky, im, ip, fm, fp, lo, hi, ih2, i, general):
             r[i, j] = v
             s += v * v
         return s
-    if general == 2:
-        for j in range(lo, hi):
-            uc = u[i, j]
-            lu = (kx[fa, j] * (u[a, j] - uc) + kx[fb, j] * (u[b, j] - uc)
-                  + ky[i, j - 1] * (u[i, j - 1] - uc) + ky[i, j] * (u[i, j + 1] - uc))
-            v = f[i, j] - ih2 * lu
-            r[i, j] = v
-            s += v * v
-        return s
     for j in range(lo, hi):
         uc = u[i, j]
         lu = (kx[fa, j] * (u[a, j] - uc) + kx[fb, j] * (u[b, j] - uc)
@@ -186,18 +213,13 @@ def _res_row(u, f, r, kx, ky, im, ip, fm, fp, lo, hi, ih2, i, general):
 
 
 @njit(cache=True)
-def _residual0(u, f, r, ih2):
-    """The serial ``general == 0`` loop of :func:`residual2`, apart so that its
-    row loop is inlined (as :func:`_pair0`); the same sums in the same order."""
+def _residual_direct(u, f, r, kx, ky, im, ip, fm, fp, lo, hi, ih2):
+    """The serial loop of :func:`residual2` on :func:`_res_row_direct` rows,
+    apart so that the row loop is inlined (as :func:`_pair_direct`); the same
+    sums in the same order."""
     total = 0.0
-    for i in range(1, u.shape[0] - 1):
-        s = 0.0
-        for j in range(1, u.shape[1] - 1):
-            v = f[i, j] - ih2 * (u[i - 1, j] + u[i + 1, j] + u[i, j - 1]
-                                 + u[i, j + 1] - 4.0 * u[i, j])
-            r[i, j] = v
-            s += v * v
-        total += s
+    for i in range(lo, hi):
+        total += _res_row_direct(u, f, r, kx, ky, im, ip, fm, fp, lo, hi, ih2, i)
     return total
 
 
@@ -214,7 +236,9 @@ def residual2(u, f, r, kx, ky, im, ip, fm, fp, lo, hi, ih2, general, par) -> flo
     # parallel region even on the serial path.
     total = 0.0
     if general == 0 and not par:
-        return _residual0(u, f, r, ih2)
+        return _residual_direct(u, f, r, None, None, im, ip, fm, fp, lo, hi, ih2)
+    if general == 2 and not par:
+        return _residual_direct(u, f, r, kx, ky, im, ip, fm, fp, lo, hi, ih2)
     if par:
         acc = np.empty(u.shape[0])
         for i in prange(lo, hi):

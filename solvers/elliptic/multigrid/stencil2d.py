@@ -36,7 +36,10 @@ def _nbsum(u, S, i, j, a, b, c, d):
 
 @njit(cache=True, inline="always")
 def _gs_point(u, f, S, i, j, a, b, imy, ipy):
-    u[i, j] = (f[i, j] - _nbsum(u, S, i, j, a, b, imy[j], ipy[j])) / S[4, i, j]
+    if imy is None:  # Dirichlet: the y maps are j -/+ 1 (compiled apart)
+        u[i, j] = (f[i, j] - _nbsum(u, S, i, j, a, b, j - 1, j + 1)) / S[4, i, j]
+    else:
+        u[i, j] = (f[i, j] - _nbsum(u, S, i, j, a, b, imy[j], ipy[j])) / S[4, i, j]
 
 
 @njit(cache=True)
@@ -83,17 +86,31 @@ def gs9(u, f, S, imx, ipx, imy, ipy, lox, hix, loy, hiy, reverse, par) -> None:
     odd rows), which is the same sequence of updates, with half the memory
     traffic of four colour passes.
     """
+    # Unknowns away from both ends of y (Dirichlet, loy = 1): the maps there
+    # are j -/+ 1, and the rows compiled for None maps do not load them; the
+    # literal 1 lets numba prove j - 1 >= 0 (no wrap-around test).
+    direct = loy == 1 and hiy <= u.shape[1] - 1
     for c in range(2):
         ci = 1 - c if reverse else c
         first = lox + (ci - lox) % 2
         rows = (hix - first + 1) // 2
         if par:
             for t in prange(rows):
-                _gs_row(u, f, S, imx, ipx, imy, ipy, loy, hiy, first + 2 * t, reverse)
+                if direct:
+                    _gs_row(u, f, S, imx, ipx, None, None, 1, hiy, first + 2 * t,
+                            reverse)
+                else:
+                    _gs_row(u, f, S, imx, ipx, imy, ipy, loy, hiy, first + 2 * t,
+                            reverse)
         else:
             for t in range(rows):
                 tt = rows - 1 - t if reverse else t
-                _gs_row(u, f, S, imx, ipx, imy, ipy, loy, hiy, first + 2 * tt, reverse)
+                if direct:
+                    _gs_row(u, f, S, imx, ipx, None, None, 1, hiy, first + 2 * tt,
+                            reverse)
+                else:
+                    _gs_row(u, f, S, imx, ipx, imy, ipy, loy, hiy, first + 2 * tt,
+                            reverse)
 
 
 @njit(cache=True)
@@ -102,7 +119,11 @@ def _res_row(u, f, r, S, imx, ipx, imy, ipy, loy, hiy, i):
     b = ipx[i]
     s2 = 0.0
     for j in range(loy, hiy):
-        v = f[i, j] - S[4, i, j] * u[i, j] - _nbsum(u, S, i, j, a, b, imy[j], ipy[j])
+        if imy is None:  # as in _gs_point
+            nb = _nbsum(u, S, i, j, a, b, j - 1, j + 1)
+        else:
+            nb = _nbsum(u, S, i, j, a, b, imy[j], ipy[j])
+        v = f[i, j] - S[4, i, j] * u[i, j] - nb
         r[i, j] = v
         s2 += v * v
     return s2
@@ -112,15 +133,22 @@ def _res_row(u, f, r, S, imx, ipx, imy, ipy, loy, hiy, i):
 def residual9(u, f, r, S, imx, ipx, imy, ipy, lox, hix, loy, hiy, par) -> float:
     """``r = f - A u`` on the unknowns (other entries untouched); returns ``||r||^2``."""
     total = 0.0
+    direct = loy == 1 and hiy <= u.shape[1] - 1  # as in gs9
     if par:
         acc = np.empty(u.shape[0])
         for i in prange(lox, hix):
-            acc[i] = _res_row(u, f, r, S, imx, ipx, imy, ipy, loy, hiy, i)
+            if direct:
+                acc[i] = _res_row(u, f, r, S, imx, ipx, None, None, 1, hiy, i)
+            else:
+                acc[i] = _res_row(u, f, r, S, imx, ipx, imy, ipy, loy, hiy, i)
         for i in range(lox, hix):
             total += acc[i]
     else:
         for i in range(lox, hix):
-            total += _res_row(u, f, r, S, imx, ipx, imy, ipy, loy, hiy, i)
+            if direct:
+                total += _res_row(u, f, r, S, imx, ipx, None, None, 1, hiy, i)
+            else:
+                total += _res_row(u, f, r, S, imx, ipx, imy, ipy, loy, hiy, i)
     return total
 
 
