@@ -284,12 +284,12 @@ def axis_strengths(S: np.ndarray, off: np.ndarray, dim: int, inner: tuple) -> np
     pad = 3 - dim
     bounds = [0, 1] * pad + [b for sl in inner for b in (sl.start, sl.stop)]
     S4 = S.reshape(S.shape[:1] + (1,) * pad + S.shape[1:])
-    return _strengths(S4, np.roll(off, pad, axis=1), *bounds)[pad:]
+    return _strengths(S4, off, dim, *bounds)
 
 
 @njit(cache=True)
-def _strengths(S, off, lox, hix, loy, hiy, loz, hiz):
-    out = np.zeros(3)
+def _strengths(S, off, dim, lox, hix, loy, hiy, loz, hiz):
+    out = np.zeros(dim)
     count = (hix - lox) * (hiy - loy) * (hiz - loz)
     for s in range(S.shape[0]):
         if off[s, 0] == 0 and off[s, 1] == 0 and off[s, 2] == 0:
@@ -299,7 +299,7 @@ def _strengths(S, off, lox, hix, loy, hiy, loz, hiz):
             for j in range(loy, hiy):
                 for l in range(loz, hiz):
                     total += abs(S[s, i, j, l])
-        for a in range(3):
+        for a in range(dim):
             if off[s, a] != 0:
                 out[a] += total / count
     return out
