@@ -28,6 +28,7 @@ import math
 
 import numba
 import numpy as np
+from numba import njit
 
 from ..grid import GridProblem
 from . import galerkin as g
@@ -67,6 +68,8 @@ class StencilLevel(LevelInterface):
                        and math.prod(self.shape) >= PARALLEL_MIN_POINTS)
         self._dinv = None
         self.transfer = None
+        # The operator's kernel arguments, built once (a cycle calls them often).
+        self._op = (self.S, *self.maps, *[b for r in self._ranges for b in r])
 
     @property
     def ranges(self) -> list[tuple[int, int]]:
@@ -81,13 +84,10 @@ class StencilLevel(LevelInterface):
             self._dinv = np.where(centre != 0.0, 1.0 / np.where(centre == 0, 1, centre), 0.0)
         return self._dinv
 
-    def _bounds(self):
-        return [b for r in self._ranges for b in r]
-
     def gs_sweep(self, reverse: bool) -> None:
         """One multicolour Gauss-Seidel sweep (``reverse``: the exact adjoint order)."""
         kern = s2.gs9 if self.dim == 2 else s3.gs27
-        kern(self.u, self.f, self.S, *self.maps, *self._bounds(), bool(reverse), self.par)
+        kern(self.u, self.f, *self._op, bool(reverse), self.par)
 
     def residual(self) -> float:
         """Fill ``r = f - A u``; return ``||r||_2`` over the unknowns."""
@@ -96,7 +96,7 @@ class StencilLevel(LevelInterface):
     def residual_of(self, u, f, r) -> float:
         """``r = f - A u`` on the unknowns for any arrays of this grid; ``||r||_2``."""
         kern = s2.residual9 if self.dim == 2 else s3.residual27
-        return float(np.sqrt(kern(u, f, r, self.S, *self.maps, *self._bounds(), self.par)))
+        return float(np.sqrt(kern(u, f, r, *self._op, self.par)))
 
 
 class Transfer:
@@ -129,17 +129,20 @@ class Transfer:
             weights = [np.ones(n) for n in fine.shape]
         self.weights = weights
         self.par_fine, self.par_coarse = fine.par, coarse.par
+        # The kernels' arguments after the arrays they act on, built once.
+        self._restrict = (Pw, *weights, *self.row_support, *self.parents[2:],
+                          *self.fine_inner, *self.coarse_bounds, self.par_coarse)
+        self._prolong = (Pw, *self.parents, *self.fine_bounds)
 
     def restrict(self, r: np.ndarray, fc: np.ndarray) -> None:
         """``fc = P^T (w r)`` on the coarse unknowns."""
         kern = s2.restrict if self.dim == 2 else s3.restrict
-        kern(r, fc, self.Pw, *self.weights, *self.row_support, *self.parents[2:],
-             *self.fine_inner, *self.coarse_bounds, self.par_coarse)
+        kern(r, fc, *self._restrict)
 
     def prolong(self, ec: np.ndarray, u: np.ndarray, add: bool) -> None:
         """``u += P ec`` (``add``) or ``u = P ec`` on the fine unknowns."""
         kern = s2.prolong if self.dim == 2 else s3.prolong
-        kern(ec, u, self.Pw, *self.parents, *self.fine_bounds, int(add), self.par_fine)
+        kern(ec, u, *self._prolong, int(add), self.par_fine)
 
 
 def _axis_weights(n: int, bc: str) -> np.ndarray:
@@ -159,29 +162,59 @@ def star_stencil(problem: GridProblem) -> np.ndarray:
     minus the sum of the couplings, those to Dirichlet boundary nodes included.
     """
     dim, n, bc = problem.dim, problem.n, problem.bc
-    shape = (n,) * dim
+    pad = 3 - dim
+    shape4 = (n,) * dim + (1,) * pad
     kf = problem.face_coefficients()
-    w1 = _axis_weights(n, bc)
-    S = np.zeros((2 * dim + 1,) + shape)
-    for a in range(dim):
-        plus = np.ones(shape) if kf is None else kf[a].copy()
-        minus = np.roll(plus, 1, axis=a)  # the face between idx - e_a and idx
-        if bc == "neumann":
-            lo = [slice(None)] * dim
-            lo[a] = 0
-            minus[tuple(lo)] = 0.0
-            lo[a] = -1
-            plus[tuple(lo)] = 0.0
-        across = np.ones(shape)
-        for b in range(dim):
-            if b != a:
-                sh = [1] * dim
-                sh[b] = n
-                across = across * w1.reshape(sh)
-        S[1 + 2 * a] = minus * across / problem.h ** 2
-        S[2 + 2 * a] = plus * across / problem.h ** 2
-    S[0] = -S[1:].sum(axis=0)
+    faces = _NO_FACES if kf is None else kf.reshape((dim,) + shape4)
+    S = np.empty((2 * dim + 1,) + (n,) * dim)
+    _star(S.reshape((2 * dim + 1,) + shape4), faces, kf is not None, dim,
+          bc == "neumann", _axis_weights(n, bc), float(problem.h) ** 2)
     return S
+
+
+_NO_FACES = np.ones((1, 1, 1, 1))
+
+
+@njit(cache=True)
+def _star(S, kf, has_k, dim, neumann, w1, h2):
+    """:func:`star_stencil` on arrays padded to 3-d, in its order of operations
+    (``minus * across / h^2``, the centre as the sum over entries 1, 2, ...)."""
+    nx, ny, nz = S.shape[1], S.shape[2], S.shape[3]
+    for i in range(nx):
+        for j in range(ny):
+            for k in range(nz):
+                idx = (i, j, k)
+                centre = 0.0
+                for a in range(dim):
+                    m = idx[a]
+                    n = S.shape[1 + a]
+                    if has_k:
+                        plus = kf[a, i, j, k]
+                        # the face between idx - e_a (wrapped) and idx
+                        if a == 0:
+                            minus = kf[a, (i - 1) % n, j, k]
+                        elif a == 1:
+                            minus = kf[a, i, (j - 1) % n, k]
+                        else:
+                            minus = kf[a, i, j, (k - 1) % n]
+                    else:
+                        plus = 1.0
+                        minus = 1.0
+                    if neumann and m == 0:
+                        minus = 0.0
+                    if neumann and m == n - 1:
+                        plus = 0.0
+                    across = 1.0
+                    for b in range(dim):
+                        if b != a:
+                            across = across * w1[idx[b]]
+                    lo = minus * across / h2
+                    hi = plus * across / h2
+                    S[1 + 2 * a, i, j, k] = lo
+                    S[2 + 2 * a, i, j, k] = hi
+                    centre = centre + lo if a > 0 else lo
+                    centre = centre + hi
+                S[0, i, j, k] = -centre
 
 
 def star_to_full(S: np.ndarray, dim: int) -> np.ndarray:
