@@ -371,7 +371,7 @@ def _galerkin_py(S, off, Pw, supx, supbx, supnx, supy, supby, supny, nbx, relx, 
                 for a in range(supnx[I]):
                     i = supx[I, a]
                     bx = supbx[I, a]
-                    Bi = B[slot[a]]
+                    k = slot[a]
                     for t in range(supny[J]):
                         j = supy[J, t]
                         by = supby[J, t]
@@ -381,17 +381,18 @@ def _galerkin_py(S, off, Pw, supx, supbx, supnx, supy, supby, supny, nbx, relx, 
                         # Entry (dx, dy) of C's stencil is B's (dx + bx, dy + by):
                         # D - C = rel - bit (an F node's row lies on its parents'
                         # side, so nothing is lost below dx + bx = 0).
-                        b = Bi[j]
+                        # (B indexed in full: a view per child would cost a
+                        # reference count each.)
                         r = bx * 4 + by
-                        s0 += w * b[r]
-                        s1 += w * b[r + 1]
-                        s2 += w * b[r + 2]
-                        s3 += w * b[r + 4]
-                        s4 += w * b[r + 5]
-                        s5 += w * b[r + 6]
-                        s6 += w * b[r + 8]
-                        s7 += w * b[r + 9]
-                        s8 += w * b[r + 10]
+                        s0 += w * B[k, j, r]
+                        s1 += w * B[k, j, r + 1]
+                        s2 += w * B[k, j, r + 2]
+                        s3 += w * B[k, j, r + 4]
+                        s4 += w * B[k, j, r + 5]
+                        s5 += w * B[k, j, r + 6]
+                        s6 += w * B[k, j, r + 8]
+                        s7 += w * B[k, j, r + 9]
+                        s8 += w * B[k, j, r + 10]
                 Sc[0, I, J] = s0
                 Sc[1, I, J] = s1
                 Sc[2, I, J] = s2
