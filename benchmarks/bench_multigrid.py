@@ -166,20 +166,24 @@ def _issue12_problem(name, n, method):
     return p, ref, exact_discrete_method(p)
 
 
-def test_laplace_box_100_to_the_discrete_solution(benchmark):
+@pytest.mark.parametrize("cycle", ["V", "FMG"])
+def test_laplace_box_100_to_the_discrete_solution(benchmark, cycle):
+    """Default V(2,2) cycles from zero, and with a full-multigrid start
+    (``cycle="FMG"``: one nested-iteration pass, then V-cycles)."""
     from problems.elliptic import laplace_box
     from reference.laplace_series import laplace_box_discrete
     from solvers.elliptic import solve
 
     p = laplace_box(100)
     exact = laplace_box_discrete(100)
-    solve(p, "multigrid", rtol=1e-11)
-    r = benchmark.pedantic(solve, args=(p, "multigrid"), kwargs=dict(rtol=1e-11),
-                           rounds=ROUNDS, iterations=1)
+    kwargs = dict(rtol=1e-11, cycle=cycle)
+    solve(p, "multigrid", **kwargs)
+    # 60 rounds of ~10 ms: the minimum then filters this VM's noise (2x swings).
+    r = benchmark.pedantic(solve, args=(p, "multigrid"), kwargs=kwargs,
+                           rounds=60, iterations=1)
     err = float(np.abs(r.u - exact).max())
     benchmark.extra_info.update(cycles=r.iterations, true_error=err, target_s=0.010,
-                                cpu_s=cpu_seconds(lambda: solve(p, "multigrid",
-                                                                rtol=1e-11)))
+                                cpu_s=cpu_seconds(lambda: solve(p, "multigrid", **kwargs)))
     assert r.converged and err < 1e-10
 
 

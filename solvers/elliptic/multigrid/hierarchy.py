@@ -84,10 +84,14 @@ class StencilLevel(LevelInterface):
             self._dinv = np.where(centre != 0.0, 1.0 / np.where(centre == 0, 1, centre), 0.0)
         return self._dinv
 
-    def gs_sweep(self, reverse: bool) -> None:
-        """One multicolour Gauss-Seidel sweep (``reverse``: the exact adjoint order)."""
-        kern = s2.gs9 if self.dim == 2 else s3.gs27
-        kern(self.u, self.f, *self._op, bool(reverse), self.par)
+    def gs_sweep(self, reverse: bool, sweeps: int = 1) -> None:
+        """``sweeps`` multicolour Gauss-Seidel sweeps (``reverse``: the exact
+        adjoint order)."""
+        if self.dim == 2:  # one call for all sweeps
+            s2.gs9(self.u, self.f, *self._op, bool(reverse), self.par, sweeps)
+            return
+        for _ in range(sweeps):
+            s3.gs27(self.u, self.f, *self._op, bool(reverse), self.par)
 
     def residual(self) -> float:
         """Fill ``r = f - A u``; return ``||r||_2`` over the unknowns."""

@@ -106,8 +106,9 @@ def _row(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, i, colour, general):
 
 @njit(cache=True, parallel=True)
 def rbgs2_pair(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, first, general,
-               nchunk) -> None:
-    """A full red-black Gauss-Seidel sweep, colour ``first`` then the other.
+               nchunk, sweeps) -> None:
+    """``sweeps`` full red-black Gauss-Seidel sweeps, each colour ``first`` then
+    the other (one call for a level's pre- or post-smoothing).
 
     One pass over memory with the arithmetic of two half-sweeps: rows are split into
     ``nchunk`` blocks of at least 2 rows; inside a block the second colour of
@@ -121,37 +122,38 @@ def rbgs2_pair(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, first, general,
     rows = hi - lo
     nchunk = max(1, min(nchunk, rows // 2))
     second = 1 - first
-    if nchunk == 1 and general == 0:
-        _pair_direct(u, f, None, None, im, ip, fm, fp, lo, hi, h2, first)
-        return
-    if nchunk == 1 and general == 2:
-        _pair_direct(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, first)
-        return
-    if nchunk == 1:
-        _row(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, lo, first, general)
-        for i in range(lo + 1, hi):
-            _row(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, i, first, general)
-            if i - 1 > lo:
-                _row(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, i - 1, second, general)
-        if hi - 1 > lo:
-            _row(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, hi - 1, second, general)
-        _row(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, lo, second, general)
-        return
-    for c in prange(nchunk):
-        a = lo + (rows * c) // nchunk
-        _row(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, a, first, general)
-    for c in prange(nchunk):
-        a = lo + (rows * c) // nchunk
-        b = lo + (rows * (c + 1)) // nchunk
-        for i in range(a + 1, b):
-            _row(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, i, first, general)
-            if i - 1 > a:
-                _row(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, i - 1, second, general)
-        if b - 1 > a:
-            _row(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, b - 1, second, general)
-    for c in prange(nchunk):
-        a = lo + (rows * c) // nchunk
-        _row(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, a, second, general)
+    for _ in range(sweeps):
+        if nchunk == 1 and general == 0:
+            _pair_direct(u, f, None, None, im, ip, fm, fp, lo, hi, h2, first)
+            continue
+        if nchunk == 1 and general == 2:
+            _pair_direct(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, first)
+            continue
+        if nchunk == 1:
+            _row(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, lo, first, general)
+            for i in range(lo + 1, hi):
+                _row(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, i, first, general)
+                if i - 1 > lo:
+                    _row(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, i - 1, second, general)
+            if hi - 1 > lo:
+                _row(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, hi - 1, second, general)
+            _row(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, lo, second, general)
+            continue
+        for c in prange(nchunk):
+            a = lo + (rows * c) // nchunk
+            _row(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, a, first, general)
+        for c in prange(nchunk):
+            a = lo + (rows * c) // nchunk
+            b = lo + (rows * (c + 1)) // nchunk
+            for i in range(a + 1, b):
+                _row(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, i, first, general)
+                if i - 1 > a:
+                    _row(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, i - 1, second, general)
+            if b - 1 > a:
+                _row(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, b - 1, second, general)
+        for c in prange(nchunk):
+            a = lo + (rows * c) // nchunk
+            _row(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, a, second, general)
 
 
 @njit(cache=True)

@@ -77,8 +77,7 @@ class LevelInterface:
                 self.residual()
                 kern(self.u, self.r, self.dinv, omega, *bounds, self.par)
             return
-        for _ in range(sweeps):
-            self.gs_sweep(reverse)
+        self.gs_sweep(reverse, sweeps)
 
     def restrict_residual(self, coarse) -> None:
         """The coarse right-hand side from this level's residual ``r``."""
@@ -215,17 +214,23 @@ class Level(LevelInterface):
                                       0.0)
         return self._dinv
 
-    def gs_sweep(self, reverse: bool) -> None:
-        """A red-black sweep, black first when ``reverse`` (its adjoint)."""
-        self.sweep(BLACK if reverse else RED)
+    def gs_sweep(self, reverse: bool, sweeps: int = 1) -> None:
+        """``sweeps`` red-black sweeps, black first when ``reverse`` (the adjoint)."""
+        self.sweep(BLACK if reverse else RED, sweeps)
 
-    def sweep(self, first: int) -> None:
-        """A full red-black Gauss-Seidel sweep: colour ``first`` (0 red, 1 black),
-        then the other, in one pass over memory."""
-        kern = k2.rbgs2_pair if self.dim == 2 else k3.rbgs3_pair
-        kern(self.u, self.f, *self.faces, self.im, self.ip, self.fm, self.fp,
-             self.lo, self.hi, self.h2, first, self.general,
-             numba.get_num_threads() if self.par else 1)
+    def sweep(self, first: int, sweeps: int = 1) -> None:
+        """``sweeps`` full red-black Gauss-Seidel sweeps: colour ``first`` (0 red,
+        1 black), then the other, each in one pass over memory."""
+        nchunk = numba.get_num_threads() if self.par else 1
+        if self.dim == 2:  # one call for all sweeps
+            k2.rbgs2_pair(self.u, self.f, *self.faces, self.im, self.ip, self.fm,
+                          self.fp, self.lo, self.hi, self.h2, first, self.general,
+                          nchunk, sweeps)
+            return
+        for _ in range(sweeps):
+            k3.rbgs3_pair(self.u, self.f, *self.faces, self.im, self.ip, self.fm,
+                          self.fp, self.lo, self.hi, self.h2, first, self.general,
+                          nchunk)
 
     def residual(self) -> float:
         """Fill ``r = f - L u``; return ``||r||_2`` over the unknowns."""

@@ -78,9 +78,10 @@ def _gs_row(u, f, S, imx, ipx, imy, ipy, loy, hiy, i, reverse):
 
 
 @njit(cache=True, parallel=True)
-def gs9(u, f, S, imx, ipx, imy, ipy, lox, hix, loy, hiy, reverse, par) -> None:
-    """One four-colour Gauss-Seidel sweep in the colour order (0,0), (0,1),
-    (1,0), (1,1) of ``(i % 2, j % 2)`` (forward), or its exact reverse.
+def gs9(u, f, S, imx, ipx, imy, ipy, lox, hix, loy, hiy, reverse, par, sweeps) -> None:
+    """``sweeps`` four-colour Gauss-Seidel sweeps, each in the colour order
+    (0,0), (0,1), (1,0), (1,1) of ``(i % 2, j % 2)`` (forward), or its exact
+    reverse.
 
     The two colours of a row are done in one pass over it (even rows, then
     odd rows), which is the same sequence of updates, with half the memory
@@ -90,27 +91,28 @@ def gs9(u, f, S, imx, ipx, imy, ipy, lox, hix, loy, hiy, reverse, par) -> None:
     # are j -/+ 1, and the rows compiled for None maps do not load them; the
     # literal 1 lets numba prove j - 1 >= 0 (no wrap-around test).
     direct = loy == 1 and hiy <= u.shape[1] - 1
-    for c in range(2):
-        ci = 1 - c if reverse else c
-        first = lox + (ci - lox) % 2
-        rows = (hix - first + 1) // 2
-        if par:
-            for t in prange(rows):
-                if direct:
-                    _gs_row(u, f, S, imx, ipx, None, None, 1, hiy, first + 2 * t,
-                            reverse)
-                else:
-                    _gs_row(u, f, S, imx, ipx, imy, ipy, loy, hiy, first + 2 * t,
-                            reverse)
-        else:
-            for t in range(rows):
-                tt = rows - 1 - t if reverse else t
-                if direct:
-                    _gs_row(u, f, S, imx, ipx, None, None, 1, hiy, first + 2 * tt,
-                            reverse)
-                else:
-                    _gs_row(u, f, S, imx, ipx, imy, ipy, loy, hiy, first + 2 * tt,
-                            reverse)
+    for _ in range(sweeps):
+        for c in range(2):
+            ci = 1 - c if reverse else c
+            first = lox + (ci - lox) % 2
+            rows = (hix - first + 1) // 2
+            if par:
+                for t in prange(rows):
+                    if direct:
+                        _gs_row(u, f, S, imx, ipx, None, None, 1, hiy, first + 2 * t,
+                                reverse)
+                    else:
+                        _gs_row(u, f, S, imx, ipx, imy, ipy, loy, hiy, first + 2 * t,
+                                reverse)
+            else:
+                for t in range(rows):
+                    tt = rows - 1 - t if reverse else t
+                    if direct:
+                        _gs_row(u, f, S, imx, ipx, None, None, 1, hiy, first + 2 * tt,
+                                reverse)
+                    else:
+                        _gs_row(u, f, S, imx, ipx, imy, ipy, loy, hiy, first + 2 * tt,
+                                reverse)
 
 
 @njit(cache=True)
