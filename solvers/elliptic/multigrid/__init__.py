@@ -10,17 +10,21 @@ cycles
     V/W/F cycles and full multigrid on a prebuilt hierarchy (either kind).
 levels
     The geometric hierarchy: sizes, preallocated arrays, rediscretised coarse
-    operators, the dense coarsest solve; the level interface and smoothers.
+    operators; the level interface and smoothers.
+coarsest
+    The dense coarsest solve of either hierarchy (its matrix from probe colours).
 hierarchy
     The Galerkin hierarchy for any grid size: stencil levels, transfers, set-up.
 galerkin
-    C/F splitting, semicoarsening choice and the Galerkin-product tables.
+    C/F splitting, semicoarsening choice and the Galerkin-product tables
+    (numba set-up kernels).
 fmg
     Cubic interpolation for the geometric full-multigrid step.
 kernels2d, kernels3d
     Numba kernels of the geometric levels (5-/7-point).
-lines2d
-    Zebra line Gauss-Seidel on 2-d geometric levels (grid-aligned anisotropy).
+lines2d, lines9
+    Zebra line Gauss-Seidel on 2-d geometric and Galerkin levels (grid-aligned
+    anisotropy).
 stencil2d, stencil3d
     Numba kernels of the Galerkin levels (9-/27-point) and of their set-up.
 """

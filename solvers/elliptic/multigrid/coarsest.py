@@ -48,13 +48,11 @@ class CoarseSolver:
         mat = np.zeros((m, m))
         e, zero, r = (np.zeros(shape) for _ in range(3))
         ef, rf = e.reshape(-1), r.reshape(-1)
-        for colour in np.ndindex(*period):
-            c = np.array(colour, dtype=np.int64)
+        for c in np.array(list(np.ndindex(*period)), dtype=np.int64):
             _set_probe(ef, self.index, nodes, period, c, 1.0)
             level.residual_of(e, zero, r)  # -L e (f = 0)
-            _set_probe(ef, self.index, nodes, period, c, 0.0)
-            _scatter_probe(rf, self.index, nodes, shape3, period, c, periodic, position,
-                           mat)
+            _scatter_probe(rf, ef, self.index, nodes, shape3, period, c, periodic,
+                           position, mat)
         singular = level.bc != "dirichlet"
         self.inverse = np.linalg.pinv(mat) if singular else np.linalg.inv(mat)
 
@@ -74,9 +72,11 @@ def _set_probe(e, index, nodes, period, colour, value):
 
 
 @njit(cache=True)
-def _scatter_probe(r, index, nodes, shape, period, colour, periodic, position, mat):
-    """``mat[p, q] = r[p]`` for each unknown row ``p`` and the one column ``q`` of
-    colour ``colour`` in its neighbourhood, where ``q`` is an unknown."""
+def _scatter_probe(r, e, index, nodes, shape, period, colour, periodic, position, mat):
+    """``mat[p, q] = -r[p]`` for each unknown row ``p`` and the one column ``q``
+    of colour ``colour`` in its neighbourhood, where ``q`` is an unknown; then
+    clear the probe ``e``."""
+    _set_probe(e, index, nodes, period, colour, 0.0)
     for p in range(index.size):
         flat = 0
         near = True
