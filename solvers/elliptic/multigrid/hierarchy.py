@@ -122,21 +122,18 @@ class Transfer:
     def __init__(self, splits, Pw, fine, coarse, weights=None):
         self.dim = len(splits)
         self.Pw = Pw
-        self.fine_bounds = [b for r in fine.ranges for b in r]
-        self.coarse_bounds = [b for r in coarse.ranges for b in r]
         self.parents = [a for s in splits for a in (s.pm, s.pp)]
-        # P^T gathers fine rows (planes) per coarse row and scatters along the
-        # other axes to the parents.
-        self.row_support = [splits[0].sup, splits[0].supb, splits[0].supn]
-        self.fine_inner = [b for r in fine.ranges[1:] for b in r]
         if weights is None:
             weights = [np.ones(n) for n in fine.shape]
-        self.weights = weights
-        self.par_fine, self.par_coarse = fine.par, coarse.par
-        # The kernels' arguments after the arrays they act on, built once.
-        self._restrict = (Pw, *weights, *self.row_support, *self.parents[2:],
-                          *self.fine_inner, *self.coarse_bounds, self.par_coarse)
-        self._prolong = (Pw, *self.parents, *self.fine_bounds)
+        self.par_fine = fine.par
+        # The kernels' arguments after the arrays they act on, built once. P^T
+        # gathers fine rows (planes) per coarse row and scatters along the
+        # other axes to the parents.
+        row_support = (splits[0].sup, splits[0].supb, splits[0].supn)
+        self._restrict = (Pw, *weights, *row_support, *self.parents[2:],
+                          *[b for r in fine.ranges[1:] for b in r],
+                          *[b for r in coarse.ranges for b in r], coarse.par)
+        self._prolong = (Pw, *self.parents, *[b for r in fine.ranges for b in r])
 
     def restrict(self, r: np.ndarray, fc: np.ndarray) -> None:
         """``fc = P^T (w r)`` on the coarse unknowns."""
@@ -216,7 +213,8 @@ def _star(S, kf, has_k, dim, neumann, w1, h2):
                     hi = plus * across / h2
                     S[1 + 2 * a, i, j, k] = lo
                     S[2 + 2 * a, i, j, k] = hi
-                    centre = centre + lo if a > 0 else lo
+                    # numpy's sum over the entries starts from entry 1, not 0.0
+                    centre = lo if a == 0 else centre + lo
                     centre = centre + hi
                 S[0, i, j, k] = -centre
 
