@@ -35,14 +35,17 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from solvers.sph.kernels import inverse_power, kernel_support, kernel_w_dw, kernel_w_dw_d2w
-from solvers.sph.neighbours import minimal_image, separation
+from solvers.sph.kernels import inverse_power, kernel_support, kernel_table, kernel_w_dw
+from solvers.sph.neighbours import half_periods, longest_row, separation, wrap
 
 H_OK = 0
 H_NOT_CONVERGED = 1
 H_BEYOND_LIST = 2  # the root lies beyond the radius the pair list covers
 H_FIXED = 3  # boundary particle: h and state are frozen
 H_EXTRAPOLATED = 4  # internal: accepted from the extrapolation (reported as H_OK)
+
+# Rows per parallel task: each task allocates its row scratch once.
+ROWS_PER_CHUNK = 256
 
 
 @njit(cache=True)
@@ -109,79 +112,102 @@ def _velocity_derivatives(i, h, rho, pos, vel, mass, offsets, neigh, kid, dim, b
     return -div / rho, np.sqrt(cx * cx + cy * cy + cz * cz) / rho
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _model_sums(i, h, pos, vel, mass, xw, offsets, neigh, kid, dim, box_len, periodic,
-                want_extras):
+                want_extras, scratch_j, sq, sr, sx, sy, sz, sw, sdw, sd2w):
     """Sums of ``i`` at ``h`` with their h-derivatives, for the extrapolation.
 
     Returns a tuple: rho, rho', rho'', y, y', y'', count, edge gap (the least
     |r^2 - (support h)^2| over the row, in units of (support h)^2), and the
     velocity sums D, D', Cx, Cx', Cy, Cy', Cz, Cz' (zero unless
     ``want_extras``; div v = -D / rho, |curl v| = |C| / rho). rho, rho', y,
-    y' and the count are the exact sums of :func:`_sums` (same operations).
+    y' and the count are the exact sums of :func:`_sums` (same operations,
+    same order).
+
+    The row is done in three passes over the ``scratch_j`` and ``s*`` buffers
+    (at least as long as the row): the geometry of every entry, compacted to
+    those inside the support; the kernel at all of them in one vectorised
+    call (:func:`~solvers.sph.kernels.kernel_table`); then the sums.
     """
     support = kernel_support(kid)
     hinv = 1.0 / h
     hd = inverse_power(hinv, dim)
+    rmax2 = (support * h) ** 2
+    lx, ly, lz = box_len[0], box_len[1], box_len[2]
+    half_x, half_y, half_z = half_periods(box_len, periodic)
+    xi, yi, zi = pos[i, 0], pos[i, 1], pos[i, 2]
+    gap = np.inf
+    inside = 0
+    for k in range(offsets[i], offsets[i + 1]):
+        j = neigh[k]
+        dx = wrap(xi - pos[j, 0], lx, half_x)
+        dy = wrap(yi - pos[j, 1], ly, half_y)
+        dz = wrap(zi - pos[j, 2], lz, half_z)
+        r2 = dx * dx + dy * dy + dz * dz
+        gap = min(gap, abs(r2 - rmax2))
+        r = np.sqrt(r2)
+        # Written always, kept only when inside: no branch on the distance.
+        scratch_j[inside] = j
+        sr[inside] = r
+        sq[inside] = r * hinv
+        sx[inside] = dx
+        sy[inside] = dy
+        sz[inside] = dz
+        inside += r2 < rmax2
+    kernel_table(kid, dim, sq, inside, sw, sdw, sd2w)
     w0, _ = kernel_w_dw(kid, dim, 0.0)
     rho = mass[i] * w0 * hd
     drho = -dim * mass[i] * w0 * hd * hinv
     d2rho = dim * (dim + 1) * mass[i] * w0 * hd * hinv * hinv
     y = xw[i] * w0 * hd
-    dy = -dim * xw[i] * w0 * hd * hinv
+    d_y = -dim * xw[i] * w0 * hd * hinv
     d2y = dim * (dim + 1) * xw[i] * w0 * hd * hinv * hinv
-    nn = 1.0
-    rmax2 = (support * h) ** 2
-    gap = np.inf
-    g0 = hd * hinv
-    dv = ddv = cx = dcx = cy = dcy = cz = dcz = 0.0
-    lx, ly, lz = box_len[0], box_len[1], box_len[2]
-    per_x, per_y, per_z = periodic[0], periodic[1], periodic[2]
-    xi, yi, zi = pos[i, 0], pos[i, 1], pos[i, 2]
-    for k in range(offsets[i], offsets[i + 1]):
-        j = neigh[k]
-        dx = minimal_image(xi - pos[j, 0], lx, per_x)
-        dy_ = minimal_image(yi - pos[j, 1], ly, per_y)
-        dz = minimal_image(zi - pos[j, 2], lz, per_z)
-        r2 = dx * dx + dy_ * dy_ + dz * dz
-        edge = abs(r2 - rmax2)
-        if edge < gap:
-            gap = edge
-        if r2 >= rmax2:
-            continue
-        r = np.sqrt(r2)
-        q = r * hinv
-        w, dw, d2w = kernel_w_dw_d2w(kid, dim, q)
+    for m in range(inside):
+        j = scratch_j[m]
+        q = sq[m]
+        w = sw[m]
+        dw = sdw[m]
         wh = w * hd
         dwdh = -(dim * w + q * dw) * hd * hinv
-        d2wdh2 = (dim * (dim + 1) * w + 2 * (dim + 1) * q * dw + q * q * d2w) * hd * hinv * hinv
+        d2wdh2 = ((dim * (dim + 1) * w + 2 * (dim + 1) * q * dw + q * q * sd2w[m])
+                  * hd * hinv * hinv)
         rho += mass[j] * wh
         drho += mass[j] * dwdh
         d2rho += mass[j] * d2wdh2
         y += xw[j] * wh
-        dy += xw[j] * dwdh
+        d_y += xw[j] * dwdh
         d2y += xw[j] * d2wdh2
-        nn += 1.0
-        if want_extras and r2 > 0.0:
+    dv = ddv = cx = dcx = cy = dcy = cz = dcz = 0.0
+    if want_extras:
+        g0 = hd * hinv
+        vxi, vyi, vzi = vel[i, 0], vel[i, 1], vel[i, 2]
+        for m in range(inside):
+            r = sr[m]
+            if r == 0.0:
+                continue
+            j = scratch_j[m]
+            q = sq[m]
+            dw = sdw[m]
+            dx, dy, dz = sx[m], sy[m], sz[m]
             mr = mass[j] * g0 / r
             g = mr * dw
-            dg = -mr * ((dim + 1) * dw + q * d2w) * hinv
-            vx = vel[i, 0] - vel[j, 0]
-            vy = vel[i, 1] - vel[j, 1]
-            vz = vel[i, 2] - vel[j, 2]
-            vr = vx * dx + vy * dy_ + vz * dz
+            dg = -mr * ((dim + 1) * dw + q * sd2w[m]) * hinv
+            vx = vxi - vel[j, 0]
+            vy = vyi - vel[j, 1]
+            vz = vzi - vel[j, 2]
+            vr = vx * dx + vy * dy + vz * dz
             dv += g * vr
             ddv += dg * vr
-            px = vy * dz - vz * dy_
+            px = vy * dz - vz * dy
             py = vz * dx - vx * dz
-            pz = vx * dy_ - vy * dx
+            pz = vx * dy - vy * dx
             cx += g * px
             dcx += dg * px
             cy += g * py
             dcy += dg * py
             cz += g * pz
             dcz += dg * pz
-    return (rho, drho, d2rho, y, dy, d2y, nn, gap / rmax2,
+    return (rho, drho, d2rho, y, d_y, d2y, 1.0 + inside, gap / rmax2,
             dv, ddv, cx, dcx, cy, dcy, cz, dcz)
 
 
@@ -208,7 +234,7 @@ def _model_root(h0, s0, s1, s2, target, dim):
     return delta, abs(step) <= 1e-12 * h0
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, error_model="numpy")
 def solve_density(pos, vel, mass, xw, h, h_cap, frozen, offsets, neigh, kid, dim,
                   eta, box_lo, box_hi, periodic, tol, maxiter, want_extras, extrapolate,
                   rho, drho_dh, y, dy_dh, divv, curlv, nngb, hstatus,
@@ -246,92 +272,102 @@ def solve_density(pos, vel, mass, xw, h, h_cap, frozen, offsets, neigh, kid, dim
     target_c = eta ** dim
     failures = 0
     beyond = 0
-    for t in prange(n):
-        # int64, not prange's uint64: the helpers then compile once, not twice
-        i = np.int64(t)
-        if frozen[i]:
-            hstatus[i] = H_FIXED
-            continue
-        rho_i = drho_i = y_i = dy_i = nn = 0.0
-        used = 0
-        hi_b = np.inf
-        lo_b = 0.0
-        hh = min(h[i], h_cap[i])
-        status = H_NOT_CONVERGED
-        target = mass[i] * target_c
-        taylor_limit = np.sqrt(tol)
-        for it in range(maxiter):
-            if it == 0 and extrapolate:
-                m = _model_sums(i, hh, pos, vel, mass, xw, offsets, neigh, kid, dim,
-                                box_len, periodic, want_extras)
-                rho_i, drho_i, y_i, dy_i, nn = m[0], m[1], m[3], m[4], m[6]
-                delta, ok = _model_root(hh, m[0], m[1], m[2], target, dim)
-                h1 = hh + delta
-                # The support edge moves by ~2 |Delta|/h in r^2/(support h)^2.
-                if (ok and abs(delta) <= taylor_limit * hh and m[7] > 2.5 * abs(delta) / hh
-                        and h1 <= h_cap[i]):
-                    h[i] = h1
-                    rho_i = m[0] + delta * (m[1] + 0.5 * m[2] * delta)
-                    rho[i] = rho_i
-                    drho_dh[i] = m[1] + m[2] * delta
-                    y[i] = m[3] + delta * (m[4] + 0.5 * m[5] * delta)
-                    dy_dh[i] = m[4] + m[5] * delta
-                    nngb[i] = nn
-                    iterations[i] = 1
-                    if want_extras:
-                        divv[i] = -(m[8] + m[9] * delta) / rho_i
-                        ccx = m[10] + m[11] * delta
-                        ccy = m[12] + m[13] * delta
-                        ccz = m[14] + m[15] * delta
-                        curlv[i] = np.sqrt(ccx * ccx + ccy * ccy + ccz * ccz) / rho_i
-                    status = H_EXTRAPOLATED
-                    break
-            else:
-                rho_i, drho_i, y_i, dy_i, nn = _sums(
-                    i, hh, pos, mass, xw, offsets, neigh, kid, dim, box_len, periodic)
-            used = it + 1
-            hd = 1.0 / inverse_power(1.0 / hh, dim)
-            F = rho_i - target / hd
-            dF = drho_i + dim * target / (hd * hh)
-            if F < 0.0:
-                lo_b = hh
-            else:
-                hi_b = hh
-            step = F / dF if dF > 0.0 else np.inf
-            if abs(step) < tol * hh:
-                status = H_OK
-                break
-            # A kernel with a jump (the truncated Gaussian) can make F jump
-            # across zero, so the condition has no root: once the bracket is
-            # narrower than the tolerance, stop and report it unconverged.
-            if hi_b - lo_b < tol * hh:
-                break
-            hn = hh - step
-            if not (hn > lo_b and hn < hi_b):
-                if hi_b == np.inf:
-                    hn = 2.0 * hh
+    width = longest_row(offsets)
+    n_chunks = (n + ROWS_PER_CHUNK - 1) // ROWS_PER_CHUNK
+    for c in prange(n_chunks):
+        # Row scratch for the pair passes, one set per chunk of rows.
+        scratch_j = np.empty(width, dtype=np.int64)
+        sq, sr, sx, sy = np.empty(width), np.empty(width), np.empty(width), np.empty(width)
+        sz, sw, sdw, sd2w = np.empty(width), np.empty(width), np.empty(width), np.empty(width)
+        # The particle's solve stays inline here: as a function taking this many
+        # arrays it was not inlined, and the call's reference counting cost
+        # about as much as a short row's sums.
+        for t in range(c * ROWS_PER_CHUNK, min(n, (c + 1) * ROWS_PER_CHUNK)):
+            i = np.int64(t)
+            if frozen[i]:
+                hstatus[i] = H_FIXED
+                continue
+            rho_i = drho_i = y_i = dy_i = nn = 0.0
+            used = 0
+            hi_b = np.inf
+            lo_b = 0.0
+            hh = min(h[i], h_cap[i])
+            status = H_NOT_CONVERGED
+            target = mass[i] * target_c
+            taylor_limit = np.sqrt(tol)
+            for it in range(maxiter):
+                if it == 0 and extrapolate:
+                    m = _model_sums(i, hh, pos, vel, mass, xw, offsets, neigh, kid, dim,
+                                    box_len, periodic, want_extras, scratch_j, sq, sr, sx, sy,
+                                    sz, sw, sdw, sd2w)
+                    rho_i, drho_i, y_i, dy_i, nn = m[0], m[1], m[3], m[4], m[6]
+                    delta, ok = _model_root(hh, m[0], m[1], m[2], target, dim)
+                    h1 = hh + delta
+                    # The support edge moves by ~2 |Delta|/h in r^2/(support h)^2.
+                    if (ok and abs(delta) <= taylor_limit * hh and m[7] > 2.5 * abs(delta) / hh
+                            and h1 <= h_cap[i]):
+                        h[i] = h1
+                        rho_i = m[0] + delta * (m[1] + 0.5 * m[2] * delta)
+                        rho[i] = rho_i
+                        drho_dh[i] = m[1] + m[2] * delta
+                        y[i] = m[3] + delta * (m[4] + 0.5 * m[5] * delta)
+                        dy_dh[i] = m[4] + m[5] * delta
+                        nngb[i] = nn
+                        iterations[i] = 1
+                        if want_extras:
+                            divv[i] = -(m[8] + m[9] * delta) / rho_i
+                            ccx = m[10] + m[11] * delta
+                            ccy = m[12] + m[13] * delta
+                            ccz = m[14] + m[15] * delta
+                            curlv[i] = np.sqrt(ccx * ccx + ccy * ccy + ccz * ccz) / rho_i
+                        status = H_EXTRAPOLATED
+                        break
                 else:
-                    hn = 0.5 * (lo_b + hi_b)
-            if hn > h_cap[i]:
-                if hh >= h_cap[i]:
-                    status = H_BEYOND_LIST
+                    rho_i, drho_i, y_i, dy_i, nn = _sums(
+                        i, hh, pos, mass, xw, offsets, neigh, kid, dim, box_len, periodic)
+                used = it + 1
+                hd = 1.0 / inverse_power(1.0 / hh, dim)
+                F = rho_i - target / hd
+                dF = drho_i + dim * target / (hd * hh)
+                if F < 0.0:
+                    lo_b = hh
+                else:
+                    hi_b = hh
+                step = F / dF if dF > 0.0 else np.inf
+                if abs(step) < tol * hh:
+                    status = H_OK
                     break
-                hn = h_cap[i]
-            hh = hn
-        if status == H_EXTRAPOLATED:
-            hstatus[i] = H_OK
-            continue
-        h[i] = hh
-        rho[i] = rho_i
-        drho_dh[i] = drho_i
-        y[i] = y_i
-        dy_dh[i] = dy_i
-        nngb[i] = nn
-        iterations[i] = used
-        if want_extras:
-            divv[i], curlv[i] = _velocity_derivatives(
-                i, hh, rho_i, pos, vel, mass, offsets, neigh, kid, dim, box_len, periodic)
-        hstatus[i] = status
+                # A kernel with a jump (the truncated Gaussian) can make F jump
+                # across zero, so the condition has no root: once the bracket is
+                # narrower than the tolerance, stop and report it unconverged.
+                if hi_b - lo_b < tol * hh:
+                    break
+                hn = hh - step
+                if not (hn > lo_b and hn < hi_b):
+                    if hi_b == np.inf:
+                        hn = 2.0 * hh
+                    else:
+                        hn = 0.5 * (lo_b + hi_b)
+                if hn > h_cap[i]:
+                    if hh >= h_cap[i]:
+                        status = H_BEYOND_LIST
+                        break
+                    hn = h_cap[i]
+                hh = hn
+            if status == H_EXTRAPOLATED:
+                hstatus[i] = H_OK
+                continue
+            h[i] = hh
+            rho[i] = rho_i
+            drho_dh[i] = drho_i
+            y[i] = y_i
+            dy_dh[i] = dy_i
+            nngb[i] = nn
+            iterations[i] = used
+            if want_extras:
+                divv[i], curlv[i] = _velocity_derivatives(
+                    i, hh, rho_i, pos, vel, mass, offsets, neigh, kid, dim, box_len, periodic)
+            hstatus[i] = status
     for i in range(n):
         if hstatus[i] == H_NOT_CONVERGED:
             failures += 1

@@ -159,91 +159,137 @@ def get_kernel(name: str) -> Kernel:
 
 
 # ---------------------------------------------------------------------------
-# Unnormalised shapes f(q) and df/dq; q >= 0 and q < support are assumed.
+# Unnormalised shapes: (f, df/dq, d^2f/dq^2) at q >= 0. Each is branch-free:
+# the pieces are clamped at zero (max(c - q, 0)), so a piece beyond its
+# breakpoint adds an exact zero and every form is exactly 0 at and beyond its
+# support. The same values as the piecewise if-forms, bit for bit, and loops
+# over them vectorise (:func:`kernel_table`).
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _m4(q):
-    a = 2.0 - q
-    f = 0.25 * a * a * a
-    df = -0.75 * a * a
-    if q < 1.0:
-        b = 1.0 - q
-        f -= b * b * b
-        df += 3.0 * b * b
-    return f, df
+    a = max(2.0 - q, 0.0)
+    b = max(1.0 - q, 0.0)
+    return (0.25 * a * a * a - b * b * b, -0.75 * a * a + 3.0 * b * b,
+            1.5 * a - 6.0 * b)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _m5(q):
-    a = 2.5 - q
-    f = a * a * a * a
-    df = -4.0 * a * a * a
-    if q < 1.5:
-        b = 1.5 - q
-        f -= 5.0 * b * b * b * b
-        df += 20.0 * b * b * b
-        if q < 0.5:
-            c = 0.5 - q
-            f += 10.0 * c * c * c * c
-            df -= 40.0 * c * c * c
-    return f, df
+    a = max(2.5 - q, 0.0)
+    b = max(1.5 - q, 0.0)
+    c = max(0.5 - q, 0.0)
+    return (a * a * a * a - 5.0 * b * b * b * b + 10.0 * c * c * c * c,
+            -4.0 * a * a * a + 20.0 * b * b * b - 40.0 * c * c * c,
+            12.0 * a * a - 60.0 * b * b + 120.0 * c * c)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _m6(q):
-    a = 3.0 - q
+    a = max(3.0 - q, 0.0)
+    b = max(2.0 - q, 0.0)
+    c = max(1.0 - q, 0.0)
     a4 = a * a * a * a
-    f = a4 * a
-    df = -5.0 * a4
-    if q < 2.0:
-        b = 2.0 - q
-        b4 = b * b * b * b
-        f -= 6.0 * b4 * b
-        df += 30.0 * b4
-        if q < 1.0:
-            c = 1.0 - q
-            c4 = c * c * c * c
-            f += 15.0 * c4 * c
-            df -= 75.0 * c4
-    return f, df
+    b4 = b * b * b * b
+    c4 = c * c * c * c
+    return (a4 * a - 6.0 * b4 * b + 15.0 * c4 * c, -5.0 * a4 + 30.0 * b4 - 75.0 * c4,
+            20.0 * a * a * a - 120.0 * b * b * b + 300.0 * c * c * c)
 
 
-@njit(cache=True)
-def _wendland(kid, dim, q):
-    # Dehnen & Aly form in x = q/2 on [0, 1]; d/dq = (1/2) d/dx.
+# Wendland kernels in Dehnen & Aly's x = q/2 on [0, 1] (d/dq = d/dx / 2,
+# d^2/dq^2 = d^2/dx^2 / 4); ``_line`` is the 1-d form, the other 2-d and 3-d.
+@njit(cache=True, error_model="numpy")
+def _c2_line(q):
     x = 0.5 * q
-    u = 1.0 - x
+    u = max(1.0 - x, 0.0)
     u2 = u * u
+    return u2 * u * (1.0 + 3.0 * x), 0.5 * (-12.0 * x * u2), 3.0 * u * (3.0 * x - 1.0)
+
+
+@njit(cache=True, error_model="numpy")
+def _c4_line(q):
+    x = 0.5 * q
+    u = max(1.0 - x, 0.0)
+    u2 = u * u
+    u4 = u2 * u2
+    return (u4 * u * (1.0 + x * (5.0 + 8.0 * x)),
+            0.5 * (-14.0 * x * (1.0 + 4.0 * x) * u4),
+            3.5 * u2 * u * (x * (24.0 * x - 3.0) - 1.0))
+
+
+@njit(cache=True, error_model="numpy")
+def _c6_line(q):
+    x = 0.5 * q
+    u = max(1.0 - x, 0.0)
+    u2 = u * u
+    u6 = u2 * u2 * u2
+    return (u6 * u * (1.0 + x * (7.0 + x * (19.0 + 21.0 * x))),
+            0.5 * (-6.0 * x * (3.0 + x * (18.0 + 35.0 * x)) * u6),
+            4.5 * u2 * u2 * u * (x * (x * (105.0 * x + 13.0) - 5.0) - 1.0))
+
+
+@njit(cache=True, error_model="numpy")
+def _c2(q):
+    x = 0.5 * q
+    u = max(1.0 - x, 0.0)
+    u2 = u * u
+    u3 = u2 * u
+    return u3 * u * (1.0 + 4.0 * x), 0.5 * (-20.0 * x * u3), 5.0 * u2 * (4.0 * x - 1.0)
+
+
+@njit(cache=True, error_model="numpy")
+def _c4(q):
+    x = 0.5 * q
+    u = max(1.0 - x, 0.0)
+    u2 = u * u
+    u5 = u2 * u2 * u
+    return (u5 * u * (1.0 + x * (6.0 + (35.0 / 3.0) * x)),
+            0.5 * (-(56.0 / 3.0) * x * (1.0 + 5.0 * x) * u5),
+            (14.0 / 3.0) * u2 * u2 * (x * (35.0 * x - 4.0) - 1.0))
+
+
+@njit(cache=True, error_model="numpy")
+def _c6(q):
+    x = 0.5 * q
+    u = max(1.0 - x, 0.0)
+    u2 = u * u
+    u7 = u2 * u2 * u2 * u
+    return (u7 * u * (1.0 + x * (8.0 + x * (25.0 + 32.0 * x))),
+            0.5 * (-22.0 * x * (1.0 + x * (7.0 + 16.0 * x)) * u7),
+            5.5 * u2 * u2 * u2 * (x * (x * (160.0 * x + 15.0) - 6.0) - 1.0))
+
+
+@njit(cache=True, error_model="numpy")
+def _gauss(q):
+    f = math.exp(-q * q)
+    return f, -2.0 * q * f, (4.0 * q * q - 2.0) * f
+
+
+@njit(cache=True, error_model="numpy")
+def _shape(kid, dim, q):
+    """(f, df/dq, d^2f/dq^2) of kernel ``kid`` (q < support assumed)."""
+    if kid == 0:
+        return _m4(q)
+    if kid == 1:
+        return _m5(q)
+    if kid == 2:
+        return _m6(q)
+    if kid == 6:
+        return _gauss(q)
     if dim == 1:
         if kid == 3:
-            f = u2 * u * (1.0 + 3.0 * x)
-            dfx = -12.0 * x * u2
-        elif kid == 4:
-            u4 = u2 * u2
-            f = u4 * u * (1.0 + x * (5.0 + 8.0 * x))
-            dfx = -14.0 * x * (1.0 + 4.0 * x) * u4
-        else:
-            u6 = u2 * u2 * u2
-            f = u6 * u * (1.0 + x * (7.0 + x * (19.0 + 21.0 * x)))
-            dfx = -6.0 * x * (3.0 + x * (18.0 + 35.0 * x)) * u6
-    else:
-        if kid == 3:
-            u3 = u2 * u
-            f = u3 * u * (1.0 + 4.0 * x)
-            dfx = -20.0 * x * u3
-        elif kid == 4:
-            u5 = u2 * u2 * u
-            f = u5 * u * (1.0 + x * (6.0 + (35.0 / 3.0) * x))
-            dfx = -(56.0 / 3.0) * x * (1.0 + 5.0 * x) * u5
-        else:
-            u7 = u2 * u2 * u2 * u
-            f = u7 * u * (1.0 + x * (8.0 + x * (25.0 + 32.0 * x)))
-            dfx = -22.0 * x * (1.0 + x * (7.0 + 16.0 * x)) * u7
-    return f, 0.5 * dfx
+            return _c2_line(q)
+        if kid == 4:
+            return _c4_line(q)
+        return _c6_line(q)
+    if kid == 3:
+        return _c2(q)
+    if kid == 4:
+        return _c4(q)
+    return _c6(q)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def kernel_w_dw(kid, dim, q) -> tuple[float, float]:
     """Normalised dimensionless kernel value and derivative.
 
@@ -272,78 +318,85 @@ def kernel_w_dw(kid, dim, q) -> tuple[float, float]:
         return np.nan, np.nan
     if q >= _SUPPORT[kid]:
         return 0.0, 0.0
-    if kid == 0:
-        f, df = _m4(q)
-    elif kid == 1:
-        f, df = _m5(q)
-    elif kid == 2:
-        f, df = _m6(q)
-    elif kid == 6:
-        f = math.exp(-q * q)
-        df = -2.0 * q * f
-    else:
-        f, df = _wendland(kid, dim, q)
+    f, df, _ = _shape(kid, dim, q)
     s = _SIGMA[kid, dim - 1]
     return s * f, s * df
 
 
-@njit(cache=True)
-def _d2_shape(kid, dim, q):
-    """Second derivative d^2 f / dq^2 of the unnormalised shape (q < support)."""
-    if kid == 0:
-        d2 = 1.5 * (2.0 - q)
-        if q < 1.0:
-            d2 -= 6.0 * (1.0 - q)
-        return d2
-    if kid == 1:
-        a = 2.5 - q
-        d2 = 12.0 * a * a
-        if q < 1.5:
-            b = 1.5 - q
-            d2 -= 60.0 * b * b
-            if q < 0.5:
-                c = 0.5 - q
-                d2 += 120.0 * c * c
-        return d2
-    if kid == 2:
-        a = 3.0 - q
-        d2 = 20.0 * a * a * a
-        if q < 2.0:
-            b = 2.0 - q
-            d2 -= 120.0 * b * b * b
-            if q < 1.0:
-                c = 1.0 - q
-                d2 += 300.0 * c * c * c
-        return d2
-    if kid == 6:
-        return (4.0 * q * q - 2.0) * math.exp(-q * q)
-    x = 0.5 * q
-    u = 1.0 - x
-    u2 = u * u
-    if dim == 1:
-        if kid == 3:
-            return 3.0 * u * (3.0 * x - 1.0)
-        if kid == 4:
-            return 3.5 * u2 * u * (x * (24.0 * x - 3.0) - 1.0)
-        return 4.5 * u2 * u2 * u * (x * (x * (105.0 * x + 13.0) - 5.0) - 1.0)
-    if kid == 3:
-        return 5.0 * u2 * (4.0 * x - 1.0)
-    if kid == 4:
-        return (14.0 / 3.0) * u2 * u2 * (x * (35.0 * x - 4.0) - 1.0)
-    return 5.5 * u2 * u2 * u2 * (x * (x * (160.0 * x + 15.0) - 6.0) - 1.0)
-
-
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def kernel_w_dw_d2w(kid, dim, q) -> tuple[float, float, float]:
     """``w(q)``, ``dw/dq`` and ``d^2 w/dq^2`` (normalised; zero for q >= support).
 
-    Used by the density pass that extrapolates its sums in h to second order.
     Like :func:`kernel_w_dw` it does not raise (NaN for an invalid id).
     """
-    w, dw = kernel_w_dw(kid, dim, q)
-    if q >= _SUPPORT[kid] or not (w == w):
-        return w, dw, w
-    return w, dw, _SIGMA[kid, dim - 1] * _d2_shape(kid, dim, q)
+    if kid < 0 or kid > 6 or dim < 1 or dim > 3:
+        return np.nan, np.nan, np.nan
+    if q >= _SUPPORT[kid]:
+        return 0.0, 0.0, 0.0
+    f, df, d2f = _shape(kid, dim, q)
+    s = _SIGMA[kid, dim - 1]
+    return s * f, s * df, s * d2f
+
+
+@njit(cache=True, error_model="numpy")
+def kernel_table(kid, dim, q, n, w, dw, d2w) -> None:
+    """``w``, ``dw/dq`` and ``d^2 w/dq^2`` at ``q[:n]``, into the first n slots.
+
+    The pair loops' form: they gather a row's ``q`` first, and this one
+    dispatch on the kernel then runs a branch-free loop the compiler
+    vectorises (one kernel test per row, not per pair). The values equal
+    :func:`kernel_w_dw_d2w`'s bit for bit, zero for ``q >= support``
+    included. An invalid ``kid`` or ``dim`` fills NaN.
+    """
+    if kid < 0 or kid > 6 or dim < 1 or dim > 3:
+        for m in range(n):
+            w[m] = dw[m] = d2w[m] = np.nan
+        return
+    s = _SIGMA[kid, dim - 1]
+    # One loop per shape, so that each compiles branch-free.
+    if kid == 0:
+        for m in range(n):
+            f, df, d2f = _m4(q[m])
+            w[m], dw[m], d2w[m] = s * f, s * df, s * d2f
+    elif kid == 1:
+        for m in range(n):
+            f, df, d2f = _m5(q[m])
+            w[m], dw[m], d2w[m] = s * f, s * df, s * d2f
+    elif kid == 2:
+        for m in range(n):
+            f, df, d2f = _m6(q[m])
+            w[m], dw[m], d2w[m] = s * f, s * df, s * d2f
+    elif kid == 6:  # the truncated Gaussian jumps at its support
+        for m in range(n):
+            f, df, d2f = _gauss(q[m])
+            inside = q[m] < _SUPPORT[6]
+            w[m] = s * f if inside else 0.0
+            dw[m] = s * df if inside else 0.0
+            d2w[m] = s * d2f if inside else 0.0
+    elif dim == 1 and kid == 3:
+        for m in range(n):
+            f, df, d2f = _c2_line(q[m])
+            w[m], dw[m], d2w[m] = s * f, s * df, s * d2f
+    elif dim == 1 and kid == 4:
+        for m in range(n):
+            f, df, d2f = _c4_line(q[m])
+            w[m], dw[m], d2w[m] = s * f, s * df, s * d2f
+    elif dim == 1:
+        for m in range(n):
+            f, df, d2f = _c6_line(q[m])
+            w[m], dw[m], d2w[m] = s * f, s * df, s * d2f
+    elif kid == 3:
+        for m in range(n):
+            f, df, d2f = _c2(q[m])
+            w[m], dw[m], d2w[m] = s * f, s * df, s * d2f
+    elif kid == 4:
+        for m in range(n):
+            f, df, d2f = _c4(q[m])
+            w[m], dw[m], d2w[m] = s * f, s * df, s * d2f
+    else:
+        for m in range(n):
+            f, df, d2f = _c6(q[m])
+            w[m], dw[m], d2w[m] = s * f, s * df, s * d2f
 
 
 @njit(cache=True)

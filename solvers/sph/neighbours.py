@@ -39,19 +39,33 @@ from solvers.sph.cells import (  # noqa: F401 - re-exported names
 
 
 @njit(cache=True)
-def minimal_image(d, length, periodic) -> float:
-    """Wrap a coordinate difference into [-L/2, L/2] along a periodic axis.
+def wrap(d, length, half) -> float:
+    """Wrap a coordinate difference into [-half, half]: ``half`` is L/2 on a
+    periodic axis and inf on an open one (:func:`half_periods`).
 
     Positions are kept inside the box, so |d| < L and one conditional shift
     suffices (cheaper than a division in the pair loops). The two branches
     are mirror images, so d and -d wrap to exact negatives.
     """
-    if periodic:
-        if d > 0.5 * length:
-            return d - length
-        if d < -0.5 * length:
-            return d + length
+    if d > half:
+        return d - length
+    if d < -half:
+        return d + length
     return d
+
+
+@njit(cache=True)
+def half_periods(box_len, periodic) -> tuple[float, float, float]:
+    """Half of each periodic axis's length, inf along open axes (for :func:`wrap`)."""
+    return (0.5 * box_len[0] if periodic[0] else np.inf,
+            0.5 * box_len[1] if periodic[1] else np.inf,
+            0.5 * box_len[2] if periodic[2] else np.inf)
+
+
+@njit(cache=True)
+def minimal_image(d, length, periodic) -> float:
+    """Wrap a coordinate difference into [-L/2, L/2] along a periodic axis."""
+    return wrap(d, length, 0.5 * length if periodic else np.inf)
 
 
 @njit(cache=True)
@@ -275,3 +289,12 @@ def max_relative_displacement(pos, pos_ref, box_lo, box_hi, periodic) -> float:
         dx, dy, dz, _ = separation(pos, i, pos_ref, i, box_len, periodic)
         d2 = max(d2, (dx - centre[0]) ** 2 + (dy - centre[1]) ** 2 + (dz - centre[2]) ** 2)
     return np.sqrt(d2)
+
+
+@njit(cache=True)
+def longest_row(offsets) -> int:
+    """Length of the longest row of a CSR list (the size of a row scratch buffer)."""
+    width = 0
+    for i in range(offsets.shape[0] - 1):
+        width = max(width, offsets[i + 1] - offsets[i])
+    return width
