@@ -43,130 +43,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from solvers.sph.kernels import inverse_power, kernel_support, kernel_w_dw
-from solvers.sph.neighbours import minimal_image
+from solvers.sph.kernels import inverse_power, kernel_support, kernel_table
+from solvers.sph.neighbours import half_periods, longest_row, wrap
 
 
-@njit(cache=True)
-def _row(i, pos, vel, mass, xw, rho, h, q_factor, c_corr, sound_speed, balsara, active,
-         offsets, designated_end, neigh, kid, dim, box_len, periodic, alpha, beta,
-         use_viscosity, u_spec, pressure, alpha_u, use_conductivity, acc, du_thermo,
-         du_visc, drho_dt, vsig_max) -> None:
-    """Add the terms of row ``i``'s designated pairs to both particles.
-
-    Everything of ``i`` is read once into locals: the loop also writes to
-    particle j's outputs, after which the compiler must reload any array.
-    """
-    support = kernel_support(kid)
-    lx, ly, lz = box_len[0], box_len[1], box_len[2]
-    px, py, pz = periodic[0], periodic[1], periodic[2]
-    xi_, yi_, zi_ = pos[i, 0], pos[i, 1], pos[i, 2]
-    vxi, vyi, vzi = vel[i, 0], vel[i, 1], vel[i, 2]
-    ax = 0.0
-    ay = 0.0
-    az = 0.0
-    dU = 0.0
-    dUv = 0.0
-    drho = 0.0
-    vsig_i = vsig_max[i]
-    hi_inv = 1.0 / h[i]
-    hid = inverse_power(hi_inv, dim) * hi_inv
-    ri2 = (support * h[i]) ** 2
-    xi = xw[i]
-    mi = mass[i]
-    qi = q_factor[i]
-    ci = c_corr[i]
-    cs_i = sound_speed[i]
-    rho_i = rho[i]
-    bal_i = balsara[i]
-    act_i = active[i]
-    p_i = pressure[i] if use_conductivity else 0.0
-    u_i = u_spec[i] if use_conductivity else 0.0
-    au_i = alpha_u[i] if use_conductivity else 0.0
-    for k in range(offsets[i], designated_end[i]):
-        j = neigh[k]
-        if not (act_i or active[j]):
-            continue
-        dx = minimal_image(xi_ - pos[j, 0], lx, px)
-        dy = minimal_image(yi_ - pos[j, 1], ly, py)
-        dz = minimal_image(zi_ - pos[j, 2], lz, pz)
-        r2 = dx * dx + dy * dy + dz * dz
-        hj = h[j]
-        rj2 = (support * hj) ** 2
-        if (r2 >= ri2 and r2 >= rj2) or r2 == 0.0:
-            continue
-        r = np.sqrt(r2)
-        rinv = 1.0 / r
-        dwi = 0.0
-        if r2 < ri2:
-            _, dw = kernel_w_dw(kid, dim, r * hi_inv)
-            dwi = dw * hid
-        dwj = 0.0
-        if r2 < rj2:
-            hj_inv = 1.0 / hj
-            _, dw = kernel_w_dw(kid, dim, r * hj_inv)
-            dwj = dw * inverse_power(hj_inv, dim) * hj_inv
-        xj = xw[j]
-        mj = mass[j]
-        xx = xi * xj
-        term_i = qi * (xx - ci * xi * mj) * dwi
-        term_j = q_factor[j] * (xx - c_corr[j] * xj * mi) * dwj
-        pair = term_i + term_j
-        vdr = ((vxi - vel[j, 0]) * dx + (vyi - vel[j, 1]) * dy
-               + (vzi - vel[j, 2]) * dz) * rinv
-        cs_j = sound_speed[j]
-        heat = 0.0
-        if vdr < 0.0:
-            vsig = cs_i + cs_j - beta * vdr
-            if use_viscosity:
-                pi_ij = (-0.5 * alpha * vsig * vdr / (0.5 * (rho_i + rho[j]))
-                         * 0.5 * (bal_i + balsara[j]))
-                visc = (mi * mj) * pi_ij * (0.5 * (dwi + dwj))
-                pair += visc
-                heat = 0.5 * visc * vdr
-        else:
-            vsig = cs_i + cs_j
-        cond = 0.0
-        if use_conductivity:
-            rho_bar = 0.5 * (rho_i + rho[j])
-            if use_conductivity == 1:
-                vsig_u = np.sqrt(abs(p_i - pressure[j]) / rho_bar)
-            else:  # the approach or recession speed
-                vsig_u = abs(vdr)
-            a_u = 0.5 * (au_i + alpha_u[j])
-            cond = ((mi * mj) * a_u * vsig_u * (u_i - u_spec[j])
-                    / rho_bar * (0.5 * (dwi + dwj)))
-        s = pair * rinv
-        fx = s * dx
-        fy = s * dy
-        fz = s * dz
-        ax -= fx
-        ay -= fy
-        az -= fz
-        dU += term_i * vdr
-        drho += mj * dwi * vdr
-        dUv += heat + cond
-        if vsig > vsig_i:
-            vsig_i = vsig
-        # The scatter to j last: nothing of i is read after these stores.
-        acc[j, 0] += fx
-        acc[j, 1] += fy
-        acc[j, 2] += fz
-        du_thermo[j] += term_j * vdr
-        drho_dt[j] += mi * dwj * vdr
-        du_visc[j] += heat - cond
-        if vsig > vsig_max[j]:
-            vsig_max[j] = vsig
-    acc[i, 0] += ax
-    acc[i, 1] += ay
-    acc[i, 2] += az
-    du_thermo[i] += dU
-    du_visc[i] += dUv
-    drho_dt[i] += drho
-    vsig_max[i] = vsig_i
-
-
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, error_model="numpy")
 def compute_forces(pos, vel, mass, xw, rho, h, q_factor, c_corr, f_gradh,
                    sound_speed, balsara, active, offsets, designated_end, neigh,
                    slab_start, slab_members, n_colours, kid, dim,
@@ -219,15 +100,136 @@ def compute_forces(pos, vel, mass, xw, rho, h, q_factor, c_corr, f_gradh,
         drho_dt[i] = 0.0
         vsig_max[i] = 2.0 * sound_speed[i]
     n_slabs = slab_start.shape[0] - 1
+    support = kernel_support(kid)
+    lx, ly, lz = box_len[0], box_len[1], box_len[2]
+    half_x, half_y, half_z = half_periods(box_len, periodic)
+    width = longest_row(offsets)
     for colour in range(n_colours):
         for t in prange((n_slabs - colour + n_colours - 1) // n_colours):
             s = colour + t * n_colours
-            for k in range(slab_start[s], slab_start[s + 1]):
-                _row(slab_members[k], pos, vel, mass, xw, rho, h, q_factor, c_corr,
-                     sound_speed, balsara, active, offsets, designated_end, neigh, kid,
-                     dim, box_len, periodic, alpha, beta, use_viscosity, u_spec,
-                     pressure, alpha_u, use_conductivity, acc, du_thermo, du_visc,
-                     drho_dt, vsig_max)
+            # Row scratch: the kept pairs' geometry, then the kernel at both h.
+            sj = np.empty(width, dtype=np.int64)
+            sx, sy, sz, sr = np.empty(width), np.empty(width), np.empty(width), np.empty(width)
+            sqi, sqj = np.empty(width), np.empty(width)
+            swi, sdwi, sd2wi = np.empty(width), np.empty(width), np.empty(width)
+            swj, sdwj, sd2wj = np.empty(width), np.empty(width), np.empty(width)
+            # Each row's terms are inline, not a call: a function taking this
+            # many arrays paid their reference counts on every row.
+            for k_row in range(slab_start[s], slab_start[s + 1]):
+                i = slab_members[k_row]
+                xi_, yi_, zi_ = pos[i, 0], pos[i, 1], pos[i, 2]
+                hi_inv = 1.0 / h[i]
+                hid = inverse_power(hi_inv, dim) * hi_inv
+                ri2 = (support * h[i]) ** 2
+                act_i = active[i]
+                # Pass 1: the designated pairs that interact, without a
+                # branch on the distance; q = support (W' = 0) outside a support.
+                kept = 0
+                for k in range(offsets[i], designated_end[i]):
+                    j = neigh[k]
+                    dx = wrap(xi_ - pos[j, 0], lx, half_x)
+                    dy = wrap(yi_ - pos[j, 1], ly, half_y)
+                    dz = wrap(zi_ - pos[j, 2], lz, half_z)
+                    r2 = dx * dx + dy * dy + dz * dz
+                    hj = h[j]
+                    rj2 = (support * hj) ** 2
+                    r = np.sqrt(r2)
+                    sj[kept] = j
+                    sx[kept] = dx
+                    sy[kept] = dy
+                    sz[kept] = dz
+                    sr[kept] = r
+                    sqi[kept] = r * hi_inv if r2 < ri2 else support
+                    sqj[kept] = r * (1.0 / hj) if r2 < rj2 else support
+                    kept += ((act_i or active[j]) and (r2 < ri2 or r2 < rj2)
+                             and r2 != 0.0)
+                # Pass 2: the kernel derivative at h_i and h_j, vectorised.
+                kernel_table(kid, dim, sqi, kept, swi, sdwi, sd2wi)
+                kernel_table(kid, dim, sqj, kept, swj, sdwj, sd2wj)
+                # Pass 3: the pair terms, added to i and (last) to j.
+                vxi, vyi, vzi = vel[i, 0], vel[i, 1], vel[i, 2]
+                ax = 0.0
+                ay = 0.0
+                az = 0.0
+                dU = 0.0
+                dUv = 0.0
+                drho = 0.0
+                vsig_i = vsig_max[i]
+                xi = xw[i]
+                mi = mass[i]
+                qi = q_factor[i]
+                ci = c_corr[i]
+                cs_i = sound_speed[i]
+                rho_i = rho[i]
+                bal_i = balsara[i]
+                p_i = pressure[i] if use_conductivity else 0.0
+                u_i = u_spec[i] if use_conductivity else 0.0
+                au_i = alpha_u[i] if use_conductivity else 0.0
+                for m in range(kept):
+                    j = sj[m]
+                    dx, dy, dz = sx[m], sy[m], sz[m]
+                    rinv = 1.0 / sr[m]
+                    dwi = sdwi[m] * hid
+                    hj_inv = 1.0 / h[j]
+                    dwj = sdwj[m] * inverse_power(hj_inv, dim) * hj_inv
+                    xj = xw[j]
+                    mj = mass[j]
+                    xx = xi * xj
+                    term_i = qi * (xx - ci * xi * mj) * dwi
+                    term_j = q_factor[j] * (xx - c_corr[j] * xj * mi) * dwj
+                    pair = term_i + term_j
+                    vdr = ((vxi - vel[j, 0]) * dx + (vyi - vel[j, 1]) * dy
+                           + (vzi - vel[j, 2]) * dz) * rinv
+                    cs_j = sound_speed[j]
+                    heat = 0.0
+                    if vdr < 0.0:
+                        vsig = cs_i + cs_j - beta * vdr
+                        if use_viscosity:
+                            pi_ij = (-0.5 * alpha * vsig * vdr / (0.5 * (rho_i + rho[j]))
+                                     * 0.5 * (bal_i + balsara[j]))
+                            visc = (mi * mj) * pi_ij * (0.5 * (dwi + dwj))
+                            pair += visc
+                            heat = 0.5 * visc * vdr
+                    else:
+                        vsig = cs_i + cs_j
+                    cond = 0.0
+                    if use_conductivity:
+                        rho_bar = 0.5 * (rho_i + rho[j])
+                        if use_conductivity == 1:
+                            vsig_u = np.sqrt(abs(p_i - pressure[j]) / rho_bar)
+                        else:  # the approach or recession speed
+                            vsig_u = abs(vdr)
+                        a_u = 0.5 * (au_i + alpha_u[j])
+                        cond = ((mi * mj) * a_u * vsig_u * (u_i - u_spec[j])
+                                / rho_bar * (0.5 * (dwi + dwj)))
+                    f_r = pair * rinv
+                    fx = f_r * dx
+                    fy = f_r * dy
+                    fz = f_r * dz
+                    ax -= fx
+                    ay -= fy
+                    az -= fz
+                    dU += term_i * vdr
+                    drho += mj * dwi * vdr
+                    dUv += heat + cond
+                    if vsig > vsig_i:
+                        vsig_i = vsig
+                    # The scatter to j last: nothing of i is read after these stores.
+                    acc[j, 0] += fx
+                    acc[j, 1] += fy
+                    acc[j, 2] += fz
+                    du_thermo[j] += term_j * vdr
+                    drho_dt[j] += mi * dwj * vdr
+                    du_visc[j] += heat - cond
+                    if vsig > vsig_max[j]:
+                        vsig_max[j] = vsig
+                acc[i, 0] += ax
+                acc[i, 1] += ay
+                acc[i, 2] += az
+                du_thermo[i] += dU
+                du_visc[i] += dUv
+                drho_dt[i] += drho
+                vsig_max[i] = vsig_i
     for i in prange(n):
         if active[i]:
             mi = mass[i]
