@@ -110,9 +110,9 @@ def compute_forces(pos, vel, mass, xw, rho, h, q_factor, c_corr, f_gradh,
             # Row scratch: the kept pairs' geometry, then the kernel at both h.
             sj = np.empty(width, dtype=np.int64)
             sx, sy, sz, sr = np.empty(width), np.empty(width), np.empty(width), np.empty(width)
-            sqi, sqj = np.empty(width), np.empty(width)
-            swi, sdwi, sd2wi = np.empty(width), np.empty(width), np.empty(width)
-            swj, sdwj, sd2wj = np.empty(width), np.empty(width), np.empty(width)
+            # q at h_i in [0, kept), then q at h_j in [kept, 2 kept): one kernel call.
+            sq, sqj = np.empty(2 * width), np.empty(width)
+            sw, sdw, sd2w = np.empty(2 * width), np.empty(2 * width), np.empty(2 * width)
             # Each row's terms are inline, not a call: a function taking this
             # many arrays paid their reference counts on every row.
             for k_row in range(slab_start[s], slab_start[s + 1]):
@@ -139,13 +139,14 @@ def compute_forces(pos, vel, mass, xw, rho, h, q_factor, c_corr, f_gradh,
                     sy[kept] = dy
                     sz[kept] = dz
                     sr[kept] = r
-                    sqi[kept] = r * hi_inv if r2 < ri2 else support
+                    sq[kept] = r * hi_inv if r2 < ri2 else support
                     sqj[kept] = r * (1.0 / hj) if r2 < rj2 else support
                     kept += ((act_i or active[j]) and (r2 < ri2 or r2 < rj2)
                              and r2 != 0.0)
                 # Pass 2: the kernel derivative at h_i and h_j, vectorised.
-                kernel_table(kid, dim, sqi, kept, swi, sdwi, sd2wi)
-                kernel_table(kid, dim, sqj, kept, swj, sdwj, sd2wj)
+                for m in range(kept):
+                    sq[kept + m] = sqj[m]
+                kernel_table(kid, dim, sq, 2 * kept, sw, sdw, sd2w)
                 # Pass 3: the pair terms, added to i and (last) to j.
                 vxi, vyi, vzi = vel[i, 0], vel[i, 1], vel[i, 2]
                 ax = 0.0
@@ -169,9 +170,9 @@ def compute_forces(pos, vel, mass, xw, rho, h, q_factor, c_corr, f_gradh,
                     j = sj[m]
                     dx, dy, dz = sx[m], sy[m], sz[m]
                     rinv = 1.0 / sr[m]
-                    dwi = sdwi[m] * hid
+                    dwi = sdw[m] * hid
                     hj_inv = 1.0 / h[j]
-                    dwj = sdwj[m] * inverse_power(hj_inv, dim) * hj_inv
+                    dwj = sdw[kept + m] * inverse_power(hj_inv, dim) * hj_inv
                     xj = xw[j]
                     mj = mass[j]
                     xx = xi * xj
