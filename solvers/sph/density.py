@@ -49,40 +49,6 @@ ROWS_PER_CHUNK = 256
 
 
 @njit(cache=True)
-def _sums(i, h, pos, mass, xw, offsets, neigh, kid, dim, box_len, periodic):
-    """Density-type sums of particle ``i`` at trial smoothing length ``h``.
-
-    Returns (rho, drho/dh, y, dy/dh, neighbour count) as a tuple, so that
-    the hot loop allocates nothing.
-    """
-    support = kernel_support(kid)
-    hinv = 1.0 / h
-    hd = inverse_power(hinv, dim)
-    w0, _ = kernel_w_dw(kid, dim, 0.0)
-    rho = mass[i] * w0 * hd
-    drho = -dim * mass[i] * w0 * hd * hinv
-    y = xw[i] * w0 * hd
-    dy = -dim * xw[i] * w0 * hd * hinv
-    nn = 1.0
-    rmax2 = (support * h) ** 2
-    for k in range(offsets[i], offsets[i + 1]):
-        j = neigh[k]
-        r2 = separation(pos, i, pos, j, box_len, periodic)[3]
-        if r2 >= rmax2:
-            continue
-        q = np.sqrt(r2) * hinv
-        w, dw = kernel_w_dw(kid, dim, q)
-        wh = w * hd
-        dwdh = -(dim * w + q * dw) * hd * hinv
-        rho += mass[j] * wh
-        drho += mass[j] * dwdh
-        y += xw[j] * wh
-        dy += xw[j] * dwdh
-        nn += 1.0
-    return rho, drho, y, dy, nn
-
-
-@njit(cache=True)
 def _velocity_derivatives(i, h, rho, pos, vel, mass, offsets, neigh, kid, dim, box_len,
                           periodic):
     """SPH estimates (div v_i, |curl v_i|) at smoothing length ``h``."""
@@ -120,9 +86,8 @@ def _model_sums(i, h, pos, vel, mass, xw, offsets, neigh, kid, dim, box_len, per
     Returns a tuple: rho, rho', rho'', y, y', y'', count, edge gap (the least
     |r^2 - (support h)^2| over the row, in units of (support h)^2), and the
     velocity sums D, D', Cx, Cx', Cy, Cy', Cz, Cz' (zero unless
-    ``want_extras``; div v = -D / rho, |curl v| = |C| / rho). rho, rho', y,
-    y' and the count are the exact sums of :func:`_sums` (same operations,
-    same order).
+    ``want_extras``; div v = -D / rho, |curl v| = |C| / rho). The Newton
+    iteration takes rho, rho', y, y' and the count from the same sums.
 
     The row is done in three passes over the ``scratch_j`` and ``s*`` buffers
     (at least as long as the row): the geometry of every entry, compacted to
@@ -323,8 +288,10 @@ def solve_density(pos, vel, mass, xw, h, h_cap, frozen, offsets, neigh, kid, dim
                         status = H_EXTRAPOLATED
                         break
                 else:
-                    rho_i, drho_i, y_i, dy_i, nn = _sums(
-                        i, hh, pos, mass, xw, offsets, neigh, kid, dim, box_len, periodic)
+                    m = _model_sums(i, hh, pos, vel, mass, xw, offsets, neigh, kid, dim,
+                                    box_len, periodic, False, scratch_j, sq, sr, sx, sy,
+                                    sz, sw, sdw, sd2w)
+                    rho_i, drho_i, y_i, dy_i, nn = m[0], m[1], m[3], m[4], m[6]
                 used = it + 1
                 hd = 1.0 / inverse_power(1.0 / hh, dim)
                 F = rho_i - target / hd
