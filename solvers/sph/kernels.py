@@ -56,6 +56,19 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from solvers.sph.kernel_shapes import (
+    gaussian_shape,
+    m4_shape,
+    m5_shape,
+    m6_shape,
+    wendland_c2,
+    wendland_c2_line,
+    wendland_c4,
+    wendland_c4_line,
+    wendland_c6,
+    wendland_c6_line,
+)
+
 # Integer ids used by the compiled loops; names are the public keys.
 KERNEL_IDS: dict[str, int] = {
     "cubic-spline": 0,
@@ -158,135 +171,28 @@ def get_kernel(name: str) -> Kernel:
         raise ValueError(f"unknown kernel {name!r}; known kernels: {known}") from None
 
 
-# ---------------------------------------------------------------------------
-# Unnormalised shapes: (f, df/dq, d^2f/dq^2) at q >= 0. Each is branch-free:
-# the pieces are clamped at zero (max(c - q, 0)), so a piece beyond its
-# breakpoint adds an exact zero and every form is exactly 0 at and beyond its
-# support. The same values as the piecewise if-forms, bit for bit, and loops
-# over them vectorise (:func:`kernel_table`).
-
-
-@njit(cache=True, error_model="numpy")
-def _m4(q):
-    a = max(2.0 - q, 0.0)
-    b = max(1.0 - q, 0.0)
-    return (0.25 * a * a * a - b * b * b, -0.75 * a * a + 3.0 * b * b,
-            1.5 * a - 6.0 * b)
-
-
-@njit(cache=True, error_model="numpy")
-def _m5(q):
-    a = max(2.5 - q, 0.0)
-    b = max(1.5 - q, 0.0)
-    c = max(0.5 - q, 0.0)
-    return (a * a * a * a - 5.0 * b * b * b * b + 10.0 * c * c * c * c,
-            -4.0 * a * a * a + 20.0 * b * b * b - 40.0 * c * c * c,
-            12.0 * a * a - 60.0 * b * b + 120.0 * c * c)
-
-
-@njit(cache=True, error_model="numpy")
-def _m6(q):
-    a = max(3.0 - q, 0.0)
-    b = max(2.0 - q, 0.0)
-    c = max(1.0 - q, 0.0)
-    a4 = a * a * a * a
-    b4 = b * b * b * b
-    c4 = c * c * c * c
-    return (a4 * a - 6.0 * b4 * b + 15.0 * c4 * c, -5.0 * a4 + 30.0 * b4 - 75.0 * c4,
-            20.0 * a * a * a - 120.0 * b * b * b + 300.0 * c * c * c)
-
-
-# Wendland kernels in Dehnen & Aly's x = q/2 on [0, 1] (d/dq = d/dx / 2,
-# d^2/dq^2 = d^2/dx^2 / 4); ``_line`` is the 1-d form, the other 2-d and 3-d.
-@njit(cache=True, error_model="numpy")
-def _c2_line(q):
-    x = 0.5 * q
-    u = max(1.0 - x, 0.0)
-    u2 = u * u
-    return u2 * u * (1.0 + 3.0 * x), 0.5 * (-12.0 * x * u2), 3.0 * u * (3.0 * x - 1.0)
-
-
-@njit(cache=True, error_model="numpy")
-def _c4_line(q):
-    x = 0.5 * q
-    u = max(1.0 - x, 0.0)
-    u2 = u * u
-    u4 = u2 * u2
-    return (u4 * u * (1.0 + x * (5.0 + 8.0 * x)),
-            0.5 * (-14.0 * x * (1.0 + 4.0 * x) * u4),
-            3.5 * u2 * u * (x * (24.0 * x - 3.0) - 1.0))
-
-
-@njit(cache=True, error_model="numpy")
-def _c6_line(q):
-    x = 0.5 * q
-    u = max(1.0 - x, 0.0)
-    u2 = u * u
-    u6 = u2 * u2 * u2
-    return (u6 * u * (1.0 + x * (7.0 + x * (19.0 + 21.0 * x))),
-            0.5 * (-6.0 * x * (3.0 + x * (18.0 + 35.0 * x)) * u6),
-            4.5 * u2 * u2 * u * (x * (x * (105.0 * x + 13.0) - 5.0) - 1.0))
-
-
-@njit(cache=True, error_model="numpy")
-def _c2(q):
-    x = 0.5 * q
-    u = max(1.0 - x, 0.0)
-    u2 = u * u
-    u3 = u2 * u
-    return u3 * u * (1.0 + 4.0 * x), 0.5 * (-20.0 * x * u3), 5.0 * u2 * (4.0 * x - 1.0)
-
-
-@njit(cache=True, error_model="numpy")
-def _c4(q):
-    x = 0.5 * q
-    u = max(1.0 - x, 0.0)
-    u2 = u * u
-    u5 = u2 * u2 * u
-    return (u5 * u * (1.0 + x * (6.0 + (35.0 / 3.0) * x)),
-            0.5 * (-(56.0 / 3.0) * x * (1.0 + 5.0 * x) * u5),
-            (14.0 / 3.0) * u2 * u2 * (x * (35.0 * x - 4.0) - 1.0))
-
-
-@njit(cache=True, error_model="numpy")
-def _c6(q):
-    x = 0.5 * q
-    u = max(1.0 - x, 0.0)
-    u2 = u * u
-    u7 = u2 * u2 * u2 * u
-    return (u7 * u * (1.0 + x * (8.0 + x * (25.0 + 32.0 * x))),
-            0.5 * (-22.0 * x * (1.0 + x * (7.0 + 16.0 * x)) * u7),
-            5.5 * u2 * u2 * u2 * (x * (x * (160.0 * x + 15.0) - 6.0) - 1.0))
-
-
-@njit(cache=True, error_model="numpy")
-def _gauss(q):
-    f = math.exp(-q * q)
-    return f, -2.0 * q * f, (4.0 * q * q - 2.0) * f
-
-
 @njit(cache=True, error_model="numpy")
 def _shape(kid, dim, q):
     """(f, df/dq, d^2f/dq^2) of kernel ``kid`` (q < support assumed)."""
     if kid == 0:
-        return _m4(q)
+        return m4_shape(q)
     if kid == 1:
-        return _m5(q)
+        return m5_shape(q)
     if kid == 2:
-        return _m6(q)
+        return m6_shape(q)
     if kid == 6:
-        return _gauss(q)
+        return gaussian_shape(q)
     if dim == 1:
         if kid == 3:
-            return _c2_line(q)
+            return wendland_c2_line(q)
         if kid == 4:
-            return _c4_line(q)
-        return _c6_line(q)
+            return wendland_c4_line(q)
+        return wendland_c6_line(q)
     if kid == 3:
-        return _c2(q)
+        return wendland_c2(q)
     if kid == 4:
-        return _c4(q)
-    return _c6(q)
+        return wendland_c4(q)
+    return wendland_c6(q)
 
 
 @njit(cache=True, error_model="numpy")
@@ -356,46 +262,46 @@ def kernel_table(kid, dim, q, n, w, dw, d2w) -> None:
     # One loop per shape, so that each compiles branch-free.
     if kid == 0:
         for m in range(n):
-            f, df, d2f = _m4(q[m])
+            f, df, d2f = m4_shape(q[m])
             w[m], dw[m], d2w[m] = s * f, s * df, s * d2f
     elif kid == 1:
         for m in range(n):
-            f, df, d2f = _m5(q[m])
+            f, df, d2f = m5_shape(q[m])
             w[m], dw[m], d2w[m] = s * f, s * df, s * d2f
     elif kid == 2:
         for m in range(n):
-            f, df, d2f = _m6(q[m])
+            f, df, d2f = m6_shape(q[m])
             w[m], dw[m], d2w[m] = s * f, s * df, s * d2f
     elif kid == 6:  # the truncated Gaussian jumps at its support
         for m in range(n):
-            f, df, d2f = _gauss(q[m])
+            f, df, d2f = gaussian_shape(q[m])
             inside = q[m] < _SUPPORT[6]
             w[m] = s * f if inside else 0.0
             dw[m] = s * df if inside else 0.0
             d2w[m] = s * d2f if inside else 0.0
     elif dim == 1 and kid == 3:
         for m in range(n):
-            f, df, d2f = _c2_line(q[m])
+            f, df, d2f = wendland_c2_line(q[m])
             w[m], dw[m], d2w[m] = s * f, s * df, s * d2f
     elif dim == 1 and kid == 4:
         for m in range(n):
-            f, df, d2f = _c4_line(q[m])
+            f, df, d2f = wendland_c4_line(q[m])
             w[m], dw[m], d2w[m] = s * f, s * df, s * d2f
     elif dim == 1:
         for m in range(n):
-            f, df, d2f = _c6_line(q[m])
+            f, df, d2f = wendland_c6_line(q[m])
             w[m], dw[m], d2w[m] = s * f, s * df, s * d2f
     elif kid == 3:
         for m in range(n):
-            f, df, d2f = _c2(q[m])
+            f, df, d2f = wendland_c2(q[m])
             w[m], dw[m], d2w[m] = s * f, s * df, s * d2f
     elif kid == 4:
         for m in range(n):
-            f, df, d2f = _c4(q[m])
+            f, df, d2f = wendland_c4(q[m])
             w[m], dw[m], d2w[m] = s * f, s * df, s * d2f
     else:
         for m in range(n):
-            f, df, d2f = _c6(q[m])
+            f, df, d2f = wendland_c6(q[m])
             w[m], dw[m], d2w[m] = s * f, s * df, s * d2f
 
 
