@@ -104,7 +104,7 @@ def _model_sums(i, h, pos, vel, mass, xw, offsets, neigh, kid, dim, box_len, per
     gap = np.inf
     inside = 0
     for k in range(offsets[i], offsets[i + 1]):
-        j = neigh[k]
+        j = np.uint64(neigh[k])  # unsigned: numba skips its negative-index test
         dx = wrap(xi - pos[j, 0], lx, half_x)
         dy = wrap(yi - pos[j, 1], ly, half_y)
         dz = wrap(zi - pos[j, 2], lz, half_z)
@@ -241,7 +241,7 @@ def solve_density(pos, vel, mass, xw, h, h_cap, frozen, offsets, neigh, kid, dim
     n_chunks = (n + ROWS_PER_CHUNK - 1) // ROWS_PER_CHUNK
     for c in prange(n_chunks):
         # Row scratch for the pair passes, one set per chunk of rows.
-        scratch_j = np.empty(width, dtype=np.int64)
+        scratch_j = np.empty(width, dtype=np.uint64)  # unsigned: no wrap-around test
         sq, sr, sx, sy = np.empty(width), np.empty(width), np.empty(width), np.empty(width)
         sz, sw, sdw, sd2w = np.empty(width), np.empty(width), np.empty(width), np.empty(width)
         # The particle's solve stays inline here: as a function taking this many
@@ -261,11 +261,13 @@ def solve_density(pos, vel, mass, xw, h, h_cap, frozen, offsets, neigh, kid, dim
             target = mass[i] * target_c
             taylor_limit = np.sqrt(tol)
             for it in range(maxiter):
-                if it == 0 and extrapolate:
-                    m = _model_sums(i, hh, pos, vel, mass, xw, offsets, neigh, kid, dim,
-                                    box_len, periodic, want_extras, scratch_j, sq, sr, sx, sy,
-                                    sz, sw, sdw, sd2w)
-                    rho_i, drho_i, y_i, dy_i, nn = m[0], m[1], m[3], m[4], m[6]
+                model = it == 0 and extrapolate
+                # One call site: the row passes are compiled (inlined) once.
+                m = _model_sums(i, hh, pos, vel, mass, xw, offsets, neigh, kid, dim,
+                                box_len, periodic, want_extras and model, scratch_j, sq, sr,
+                                sx, sy, sz, sw, sdw, sd2w)
+                rho_i, drho_i, y_i, dy_i, nn = m[0], m[1], m[3], m[4], m[6]
+                if model:
                     delta, ok = _model_root(hh, m[0], m[1], m[2], target, dim)
                     h1 = hh + delta
                     # The support edge moves by ~2 |Delta|/h in r^2/(support h)^2.
@@ -287,11 +289,6 @@ def solve_density(pos, vel, mass, xw, h, h_cap, frozen, offsets, neigh, kid, dim
                             curlv[i] = np.sqrt(ccx * ccx + ccy * ccy + ccz * ccz) / rho_i
                         status = H_EXTRAPOLATED
                         break
-                else:
-                    m = _model_sums(i, hh, pos, vel, mass, xw, offsets, neigh, kid, dim,
-                                    box_len, periodic, False, scratch_j, sq, sr, sx, sy,
-                                    sz, sw, sdw, sd2w)
-                    rho_i, drho_i, y_i, dy_i, nn = m[0], m[1], m[3], m[4], m[6]
                 used = it + 1
                 hd = 1.0 / inverse_power(1.0 / hh, dim)
                 F = rho_i - target / hd

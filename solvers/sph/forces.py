@@ -108,7 +108,8 @@ def compute_forces(pos, vel, mass, xw, rho, h, q_factor, c_corr, f_gradh,
         for t in prange((n_slabs - colour + n_colours - 1) // n_colours):
             s = colour + t * n_colours
             # Row scratch: the kept pairs' geometry, then the kernel at both h.
-            sj = np.empty(width, dtype=np.int64)
+            # Unsigned indices: numba then skips its negative-index wrap-around test.
+            sj = np.empty(width, dtype=np.uint64)
             sx, sy, sz, sr = np.empty(width), np.empty(width), np.empty(width), np.empty(width)
             # q at h_i in [0, kept), then q at h_j in [kept, 2 kept): one kernel call.
             sq, sqj = np.empty(2 * width), np.empty(width)
@@ -126,7 +127,7 @@ def compute_forces(pos, vel, mass, xw, rho, h, q_factor, c_corr, f_gradh,
                 # branch on the distance; q = support (W' = 0) outside a support.
                 kept = 0
                 for k in range(offsets[i], designated_end[i]):
-                    j = neigh[k]
+                    j = np.uint64(neigh[k])
                     dx = wrap(xi_ - pos[j, 0], lx, half_x)
                     dy = wrap(yi_ - pos[j, 1], ly, half_y)
                     dz = wrap(zi_ - pos[j, 2], lz, half_z)
