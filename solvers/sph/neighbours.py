@@ -159,9 +159,10 @@ def _scan_row(i, pos, radius, box_len, periodic, lo, width, ncell, cell_start, m
                     j = members[k]
                     if j == i:
                         continue
-                    r2 = separation(pos, i, pos, j, box_len, periodic)[3]
+                    ju = np.uint64(j)  # unsigned: numba skips its negative-index test
+                    r2 = separation(pos, i, pos, ju, box_len, periodic)[3]
                     if r2 < ri2:
-                        designated = i < j or r2 >= radius[j] * radius[j]
+                        designated = i < j or r2 >= radius[ju] * radius[ju]
                         if start >= 0:
                             if designated:
                                 out[start + ndes] = j
