@@ -30,34 +30,59 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from solvers.sph.kernels import inverse_power, kernel_support, kernel_w_dw
-from solvers.sph.neighbours import separation
+from solvers.sph.density import ROWS_PER_CHUNK
+from solvers.sph.kernels import inverse_power, kernel_support, kernel_table
+from solvers.sph.neighbours import half_periods, longest_row, wrap
 
 DECAY = 0.1
 """Decay constant C of tau = h / (C v_sig) (Price 2008; Morris & Monaghan 1997)."""
 
 
-@njit(parallel=True, cache=True)
+@njit(parallel=True, cache=True, error_model="numpy")
 def laplacian_u(pos, mass, rho, h, u_spec, active, offsets, neigh, kid, dim, box_lo,
                 box_hi, periodic, lap) -> None:
-    """SPH Laplacian of u at every active particle (module notes); 0 elsewhere."""
+    """SPH Laplacian of u at every active particle (module notes); 0 elsewhere.
+
+    Rows in the passes of the density loop: the neighbours inside the
+    support compacted without a branch, the kernel derivative at all of
+    them in one vectorised call, then the sum.
+    """
+    n = pos.shape[0]
     box_len = box_hi - box_lo
+    lx, ly, lz = box_len[0], box_len[1], box_len[2]
+    half_x, half_y, half_z = half_periods(box_len, periodic)
     support = kernel_support(kid)
-    for i in prange(pos.shape[0]):
-        acc = 0.0
-        if active[i]:
-            hinv = 1.0 / h[i]
-            g0 = inverse_power(hinv, dim) * hinv
-            rmax2 = (support * h[i]) ** 2
-            for k in range(offsets[i], offsets[i + 1]):
-                j = neigh[k]
-                r2 = separation(pos, i, pos, j, box_len, periodic)[3]
-                if r2 >= rmax2 or r2 == 0.0:
-                    continue
-                r = np.sqrt(r2)
-                _, dw = kernel_w_dw(kid, dim, r * hinv)
-                acc += mass[j] / rho[j] * (u_spec[i] - u_spec[j]) * dw * g0 / r
-        lap[i] = 2.0 * acc
+    width = longest_row(offsets)
+    n_chunks = (n + ROWS_PER_CHUNK - 1) // ROWS_PER_CHUNK
+    for c in prange(n_chunks):
+        sj = np.empty(width, dtype=np.uint64)  # unsigned: no wrap-around test
+        sq, sr = np.empty(width), np.empty(width)
+        sw, sdw, sd2w = np.empty(width), np.empty(width), np.empty(width)
+        for i in range(c * ROWS_PER_CHUNK, min(n, (c + 1) * ROWS_PER_CHUNK)):
+            acc = 0.0
+            if active[i]:
+                hinv = 1.0 / h[i]
+                g0 = inverse_power(hinv, dim) * hinv
+                rmax2 = (support * h[i]) ** 2
+                xi, yi, zi = pos[i, 0], pos[i, 1], pos[i, 2]
+                inside = 0
+                for k in range(offsets[i], offsets[i + 1]):
+                    j = np.uint64(neigh[k])
+                    dx = wrap(xi - pos[j, 0], lx, half_x)
+                    dy = wrap(yi - pos[j, 1], ly, half_y)
+                    dz = wrap(zi - pos[j, 2], lz, half_z)
+                    r2 = dx * dx + dy * dy + dz * dz
+                    r = np.sqrt(r2)
+                    sj[inside] = j
+                    sr[inside] = r
+                    sq[inside] = r * hinv
+                    inside += r2 < rmax2 and r2 != 0.0
+                kernel_table(kid, dim, sq, inside, sw, sdw, sd2w)
+                u_i = u_spec[i]
+                for m in range(inside):
+                    j = sj[m]
+                    acc += mass[j] / rho[j] * (u_i - u_spec[j]) * sdw[m] * g0 / sr[m]
+            lap[i] = 2.0 * acc
 
 
 @njit(parallel=True, cache=True)
