@@ -15,7 +15,6 @@ import numpy as np
 import pytest
 
 from solvers.sph.kernels import KERNELS, kernel_table, kernel_w_dw, kernel_w_dw_d2w
-
 from tests.sph.test_kernels import KNOTS
 
 CASES = list(itertools.product(sorted(KERNELS), (1, 2, 3)))
