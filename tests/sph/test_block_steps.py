@@ -40,9 +40,12 @@ def test_particle_steps_match_the_global_criterion(one_numba_thread):
     sim = BlockStepSimulation(problem.initial_state(16), scheme, problem.gamma)
     assert sim.initialise() == "ok"
     out = np.full(sim.n, np.inf)
-    courant_steps(sim.active, sim.vsig, sim.h, sim.acc, 0.3, out)
-    dt, code = health_and_timestep(sim.active, sim.vsig, sim.h, sim.acc, sim.e,
-                                   sim.pressure, 0.3)
+    # Writable copies of the read-only accessors: the loops are then called with
+    # the array types the stepper uses, and no extra specialisation is compiled.
+    active, vsig, h, acc, e, pressure = (np.array(a) for a in (
+        sim.active, sim.vsig, sim.h, sim.acc, sim.e, sim.pressure))
+    courant_steps(active, vsig, h, acc, 0.3, out)
+    dt, code = health_and_timestep(active, vsig, h, acc, e, pressure, 0.3)
     assert code == 0 and out.min() == dt
     assert out.max() / out.min() > 100.0  # the contrast the block steps exploit
 

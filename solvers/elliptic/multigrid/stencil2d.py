@@ -34,7 +34,9 @@ def _nbsum(u, S, i, j, a, b, c, d):
             + S[6, i, j] * u[b, c] + S[7, i, j] * u[b, j] + S[8, i, j] * u[b, d])
 
 
-@njit(cache=True, inline="always")
+# Called, not inlined at numba level: six call sites in _gs_row made it cost
+# about 10 s of compile per specialisation; LLVM inlines it anyway.
+@njit(cache=True)
 def _gs_point(u, f, S, i, j, a, b, imy, ipy):
     if imy is None:  # Dirichlet: the y maps are j -/+ 1 (compiled apart)
         u[i, j] = (f[i, j] - _nbsum(u, S, i, j, a, b, j - 1, j + 1)) / S[4, i, j]
