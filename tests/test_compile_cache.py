@@ -1,0 +1,79 @@
+"""The numba cache folder follows the whole solver source (solvers.compile_cache)."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numba
+
+from solvers import compile_cache
+from solvers.compile_cache import PREFIX, base_folder, prune, source_digest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _tree(tmp_path: Path) -> Path:
+    root = tmp_path / "pkg"
+    (root / "sub").mkdir(parents=True)
+    (root / "a.py").write_text("x = 1\n")
+    (root / "sub" / "b.py").write_text("y = 2\n")
+    (root / "notes.txt").write_text("not source\n")
+    return root
+
+
+def test_digest_changes_with_any_source_file_and_only_with_source(tmp_path):
+    root = _tree(tmp_path)
+    first = source_digest(root)
+    assert source_digest(root) == first and len(first) == compile_cache.DIGEST_CHARS
+    (root / "notes.txt").write_text("edited\n")
+    assert source_digest(root) == first  # not a .py file
+    (root / "sub" / "b.py").write_text("y = 3\n")  # a callee's module changes
+    second = source_digest(root)
+    assert second != first
+    (root / "sub" / "b.py").rename(root / "sub" / "c.py")  # same bytes, new name
+    assert source_digest(root) not in (first, second)
+
+
+def test_base_folder_respects_the_users_cache_dir_and_is_idempotent(tmp_path):
+    user = tmp_path / "numba-cache"
+    assert base_folder(str(user)) == user
+    inherited = user / (PREFIX + "0123456789abcdef")  # a worker process's environment
+    assert base_folder(str(inherited)) == user
+    assert base_folder(None, tmp_path / "solvers") == tmp_path / "solvers" / "__pycache__"
+
+
+def test_prune_removes_only_stale_folders_of_other_digests(tmp_path):
+    keep, old, fresh = (PREFIX + c * 16 for c in "abc")
+    for name in (keep, old, fresh, "unrelated"):
+        (tmp_path / name).mkdir()
+    day_ago = time.time() - 2 * compile_cache.STALE_SECONDS
+    for name in (keep, old, "unrelated"):
+        os.utime(tmp_path / name, (day_ago, day_ago))
+    assert prune(tmp_path, keep) == [tmp_path / old]
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([keep, fresh, "unrelated"])
+
+
+def test_compiled_functions_cache_in_the_digest_folder():
+    from solvers.sph.kernels import kernel_support
+
+    folder = Path(os.environ["NUMBA_CACHE_DIR"])
+    assert folder.name == PREFIX + source_digest()
+    assert numba.config.CACHE_DIR == str(folder)
+    assert Path(kernel_support._cache._cache_path).is_relative_to(folder)
+
+
+def test_a_worker_process_finds_the_same_folder(tmp_path):
+    """Set by the parent, inherited by a child that imports solvers again."""
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path), PYTHONPATH=str(ROOT))
+    code = ("import os, solvers, subprocess, sys; p = os.environ['NUMBA_CACHE_DIR']; "
+            "c = subprocess.run([sys.executable, '-c', 'import os, solvers; "
+            "print(os.environ[\"NUMBA_CACHE_DIR\"])'], capture_output=True, text=True, "
+            "check=True).stdout.strip(); print(p == c, p)")
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                         text=True, check=True).stdout.split()
+    assert out[0] == "True"
+    assert Path(out[1]) == tmp_path / (PREFIX + source_digest())
