@@ -67,6 +67,10 @@ STIFF_PROBLEMS = ("poisson-2d", "laplace-box", "high-contrast", "high-contrast@c
                   "anisotropic@eps=1e-4", "rotated-anisotropic", "neumann-2d-mean")
 STIFF_METHODS = ("multigrid", "mg-cg", "cg", "pyamg-rs", "pyamg-sa")
 STIFF_N = (100, 1000)
+# 3-d: grid-aligned anisotropy down to 1e-4 (semicoarsened by ``auto``), uneven sizes.
+STIFF_PROBLEMS_3D = ("poisson-3d", "anisotropic-3d@eps=1e-2", "anisotropic-3d",
+                     "anisotropic-3d@eps=1e-4")
+STIFF_N_3D = (33, 100)
 
 
 def default_studies(full: bool = False, contact: bool = True,
@@ -105,6 +109,8 @@ def default_studies(full: bool = False, contact: bool = True,
     from reports.render.stiff import StiffStudy
 
     studies.append(StiffStudy(STIFF_PROBLEMS, STIFF_METHODS, STIFF_N[level]))
+    studies.append(StiffStudy(STIFF_PROBLEMS_3D, STIFF_METHODS, STIFF_N_3D[level],
+                              title="Stiff elliptic cases in 3-d", slug="stiff-cases-3d"))
     if contact:
         studies.append(ContactStudy(resolution=CONTACT_RESOLUTION[level]))
         studies.append(PairingStudy(full=full))

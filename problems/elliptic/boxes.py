@@ -303,6 +303,9 @@ def catalogue() -> dict:
         EllipticProblem("anisotropic-sine", 2, "eps u_xx + u_yy = f, eps = 1e-3, "
                         "u = sin(pi x) sin(pi y) (an eigenvector)",
                         coefficient="anisotropic", eps=1e-3, solution=SineProduct(2)),
+        EllipticProblem("anisotropic-3d", 3, f"eps u_xx + u_yy + u_zz = f, eps = 1e-3, "
+                        f"u = {es3}, c = (1, 1/2, 1/4)",
+                        coefficient="anisotropic", eps=1e-3, solution=ExpSine(3)),
         EllipticProblem("rotated-anisotropic", 2, "div(K grad u) = f, K with eigenvalues "
                         f"1 and eps = 1e-3, strong axis at 30 degrees; u = {es2}",
                         coefficient="rotated", eps=1e-3, angle=30.0, solution=ExpSine(2)),

@@ -2,13 +2,14 @@
 
 Public API
 ----------
-StiffStudy(problems, methods, resolution, tol=1e-8)
+StiffStudy(problems, methods, resolution, tol=1e-8, title=..., slug="stiff-cases")
     A study (``specs()``, ``section(cases, out)``; see :mod:`reports.studies`):
     every problem x method at one size and relative tolerance, through the one
     elliptic run path. Problems may be catalogue variants
     (``"anisotropic@eps=1e-4"``, ``problems.elliptic.PROBLEMS``); methods that
     cannot solve a problem (``applicable``) and peers whose library is missing
-    are left out, and the section says so.
+    are left out, and the section says so. ``title`` heads the section and
+    ``slug`` names its table files (one per study: the 2-d and 3-d tables).
 stiff_table(cases) -> Table
     Problem x method -> status, iterations, measured factor, time, true error
     (against the exact discrete solution), final relative residual, the
@@ -43,11 +44,13 @@ class StiffStudy:
     methods: tuple
     resolution: int
     tol: float = 1e-8
+    title: str = "Stiff and extreme elliptic cases"
+    slug: str = "stiff-cases"
     kind: str = "stiff"
 
     @property
     def name(self) -> str:
-        return f"Stiff and extreme elliptic cases (n = {self.resolution})"
+        return f"{self.title} (n = {self.resolution})"
 
     @property
     def problem(self) -> str:
@@ -84,7 +87,7 @@ class StiffStudy:
         from reports.render.sections import write_table
 
         table = stiff_table(cases, caption=f"{self.name}, rtol {self.tol:g}")
-        paths = write_table(table, Path(out), "stiff-cases")
+        paths = write_table(table, Path(out), self.slug)
         links = " · ".join(f"[{e}]({p.relative_to(Path(out)).as_posix()})"
                            for e, p in paths.items())
         left_out = self._pairs()[1]

@@ -43,3 +43,35 @@ def test_table_has_every_applicable_pair(stiff_section):
     # Jacobi cannot reach 1e-8 on a jump of 1e8 within its budget: it says so
     assert by[("high-contrast@contrast=1e8", "jacobi")]["status"] in ("stagnated", "maxiter")
     assert (out / "tables" / "stiff-cases.csv").stat().st_size > 0
+
+
+def test_the_3d_table_sits_beside_the_2d_one(tmp_path):
+    """Two stiff studies in one report: their own sections and table files; in
+    3-d, multigrid semicoarsens the anisotropy (factor <= 0.2 down to 1e-4)."""
+    two = StiffStudy(("anisotropic@eps=1e-4",), ("multigrid",), 17)
+    three = StiffStudy(("poisson-3d", "anisotropic-3d@eps=1e-4"), ("multigrid", "mg-cg"), 17,
+                       title="Stiff elliptic cases in 3-d", slug="stiff-cases-3d")
+    md = build_report([two, three], tmp_path, workers=1, progress=False).read_text()
+    assert "## Stiff and extreme elliptic cases (n = 17)" in md
+    assert "## Stiff elliptic cases in 3-d (n = 17)" in md
+    tables = [t for t in _tables(md) if t[0].startswith("| problem | method | status")]
+    assert len(tables) == 2
+    head = [c.strip() for c in tables[1][0].strip("|").split("|")]
+    rows = [dict(zip(head, (c.strip() for c in r.strip("|").split("|")), strict=True))
+            for r in tables[1][2:]]
+    assert {(r["problem"], r["method"]) for r in rows} == {
+        (p, m) for p in ("poisson-3d", "anisotropic-3d@eps=1e-4") for m in ("multigrid", "mg-cg")}
+    for rec in rows:
+        assert rec["status"] == "ok" and float(rec["factor"]) <= 0.2, rec
+    for slug in ("stiff-cases", "stiff-cases-3d"):
+        assert (tmp_path / "tables" / f"{slug}.csv").stat().st_size > 0
+
+
+def test_default_report_has_a_3d_stiff_table():
+    from reports.report import STIFF_PROBLEMS_3D, default_studies
+
+    studies, _ = default_studies(contact=False, stability=False)
+    slugs = [s.slug for s in studies if s.kind == "stiff"]
+    assert slugs == ["stiff-cases", "stiff-cases-3d"]
+    three = next(s for s in studies if s.kind == "stiff" and s.slug == "stiff-cases-3d")
+    assert {spec.problem for spec in three.specs()} == set(STIFF_PROBLEMS_3D)

@@ -48,10 +48,11 @@ Coarsening
   robust for grid-aligned anisotropy.
 * ``"auto"`` (default): ``geometric`` for a constant coefficient (``k = 1``,
   or one constant per axis: the rediscretised coarse operators are then the
-  fine one's) on a size that coarsens evenly; otherwise ``galerkin`` with line
-  smoothing for 2-d grid-aligned anisotropy (below), else ``semi`` (it
-  coarsens fully where the coupling is isotropic). ``info["coarsening"]`` says
-  which ran.
+  fine one's) on a size that coarsens evenly, unless the problem is 3-d and
+  anisotropic (the weak axis at most ``LINE_ANISOTROPY`` of the strong: there
+  is no plane smoother); otherwise ``galerkin`` with line smoothing for 2-d
+  grid-aligned anisotropy (below), else ``semi`` (it coarsens fully where the
+  coupling is isotropic). ``info["coarsening"]`` says which ran.
 
 Smoothers (``levels.SMOOTHERS``): ``"gs"`` red-black Gauss-Seidel (four or
 eight colours on the 9-/27-point Galerkin levels), ``"jacobi"`` damped
@@ -130,7 +131,7 @@ def resolve_coarsening(problem: GridProblem, coarsening: str) -> str:
         return "geometric"
     if coarsening != "auto":
         return coarsening
-    if problem.stencil is None and _constant_per_axis(problem):
+    if problem.stencil is None and _constant_per_axis(problem) and not _anisotropic_3d(problem):
         try:
             coarsening_sizes(problem.n, problem.dim, problem.bc)
             return "geometric"
@@ -147,13 +148,26 @@ def _constant_per_axis(problem: GridProblem) -> bool:
     return all(np.all(ka == ka.flat[0]) for ka in k)
 
 
-def _wants_lines(problem: GridProblem) -> bool:
-    """2-d, a compact operator, and the weak axis coupling at most
-    ``LINE_ANISOTROPY`` of the strong one (mean face coefficients)."""
-    if problem.dim != 2 or problem.stencil is not None or problem.k is None:
+def _anisotropic(problem: GridProblem) -> bool:
+    """A compact operator whose weakest axis couples at most ``LINE_ANISOTROPY``
+    times the strongest (mean face coefficients)."""
+    if problem.stencil is not None or problem.k is None:
         return False
     means = sorted(float(np.mean(kf)) for kf in problem.face_coefficients())
     return means[0] <= LINE_ANISOTROPY * means[-1]
+
+
+def _wants_lines(problem: GridProblem) -> bool:
+    """2-d grid-aligned anisotropy: zebra line smoothing along the strong axis."""
+    return problem.dim == 2 and _anisotropic(problem)
+
+
+def _anisotropic_3d(problem: GridProblem) -> bool:
+    """3-d grid-aligned anisotropy. There is no plane smoother, and point
+    Gauss-Seidel with full coarsening stalls (V-cycle factor 0.58 at eps = 0.1,
+    stagnation at 1e-2, 33^3), so ``auto`` takes ``semi``: it keeps the weak
+    axis fine (factor 0.013-0.03 from eps = 1 to 1e-4)."""
+    return problem.dim == 3 and _anisotropic(problem)
 
 
 def resolve_smoother(problem: GridProblem, path: str, smoother: str) -> str:
