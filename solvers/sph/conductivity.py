@@ -65,7 +65,7 @@ def laplacian_u(pos, mass, rho, h, u_spec, active, offsets, neigh, kid, dim, box
                 g0 = inverse_power(hinv, dim) * hinv
                 rmax2 = (support * h[i]) ** 2
                 xi, yi, zi = pos[i, 0], pos[i, 1], pos[i, 2]
-                inside = 0
+                inside = np.int64(0)  # as in density._model_sums
                 for k in range(offsets[i], offsets[i + 1]):
                     j = np.uint64(neigh[k])
                     dx = wrap(xi - pos[j, 0], lx, half_x)

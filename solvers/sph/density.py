@@ -102,7 +102,7 @@ def _model_sums(i, h, pos, vel, mass, xw, offsets, neigh, kid, dim, box_len, per
     half_x, half_y, half_z = half_periods(box_len, periodic)
     xi, yi, zi = pos[i, 0], pos[i, 1], pos[i, 2]
     gap = np.inf
-    inside = 0
+    inside = np.int64(0)  # not the literal 0: kernel_table then compiles once
     for k in range(offsets[i], offsets[i + 1]):
         j = np.uint64(neigh[k])  # unsigned: numba skips its negative-index test
         dx = wrap(xi - pos[j, 0], lx, half_x)

@@ -254,7 +254,8 @@ def brute_force_pair_list(pos, radius, box_lo, box_hi, periodic) -> tuple[np.nda
     none = np.empty(0, dtype=np.int32)
     offsets = np.zeros(n + 1, dtype=np.int64)
     for i in range(n):
-        offsets[i + 1] = offsets[i] + _brute_row(i, pos, radius, box_len, periodic, none, -1)
+        offsets[i + 1] = offsets[i] + _brute_row(i, pos, radius, box_len, periodic, none,
+                                                 np.int64(-1))
     neighbours = np.empty(offsets[n], dtype=np.int32)
     for i in range(n):
         _brute_row(i, pos, radius, box_len, periodic, neighbours, offsets[i])

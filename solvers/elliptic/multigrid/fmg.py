@@ -58,7 +58,7 @@ def interp_axis(src, dst, idx, w, par) -> None:
     """dst[a, i, b] = sum_q w[i, q] src[a, idx[i, q], b] (middle axis refined)."""
     if par:
         for a in prange(dst.shape[0]):
-            _interp_slab(src, dst, idx, w, a)
+            _interp_slab(src, dst, idx, w, np.int64(a))  # prange's index is unsigned
     else:
         for a in range(dst.shape[0]):
             _interp_slab(src, dst, idx, w, a)

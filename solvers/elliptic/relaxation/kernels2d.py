@@ -194,7 +194,7 @@ def relax_loop(method, u, work, f, kf, has_k, bc, h, omega, rule, atol, thr,
     rowmax = np.zeros(n)
     rowss = np.zeros(n)
     cur, nxt = u, work
-    it = 0
+    it = np.int64(0)  # not the literal 0: progress() then compiles once
     status = 0
     # GS/SOR are serial anyway; red-black fuses only on the serial path
     fused = bc == 0 and not has_k and n - 2 >= WAVE_ROWS and (method == 1 or not par)

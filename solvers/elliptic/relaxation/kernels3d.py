@@ -128,7 +128,7 @@ def relax_loop(method, u, work, f, kf, has_k, bc, h, omega, rule, atol, thr,
     rowmax = np.zeros(n)
     rowss = np.zeros(n)
     cur, nxt = u, work
-    it = 0
+    it = np.int64(0)  # as in kernels2d.relax_loop
     status = 0
     rk = 0.0
     explicit_res = method != 0 or rule == 1
