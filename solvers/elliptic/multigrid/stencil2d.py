@@ -35,7 +35,7 @@ def _nbsum(u, S, i, j, a, b, c, d):
 
 
 # Called, not inlined at numba level: six call sites in _gs_row made it cost
-# about 10 s of compile per specialisation; LLVM inlines it anyway.
+# about 10 s of compile per specialisation; gs9 then takes 0.95-1.05x its time.
 @njit(cache=True)
 def _gs_point(u, f, S, i, j, a, b, imy, ipy):
     if imy is None:  # Dirichlet: the y maps are j -/+ 1 (compiled apart)
