@@ -3,8 +3,26 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
+from solvers.elliptic import peers
 from solvers.elliptic.grid import GridProblem
+from solvers.elliptic.methods import PEERS
+
+
+def method_params(methods):
+    """``methods`` as pytest params, a peer marked skip where its library is missing.
+
+    The peers (PyAMG) are an optional extra (``pip install -e '.[peers]'``);
+    the skip reason says so in the summary rather than the test failing.
+    """
+    return [pytest.param(m, marks=pytest.mark.skip(reason=f"{m}: {peers.MISSING}"))
+            if m in PEERS and not peers.available() else m for m in methods]
+
+
+def installed(method) -> bool:
+    """Whether ``method`` can run here (a peer needs its library)."""
+    return method not in PEERS or peers.available()
 
 
 def random_problem(rng, dim, n, bc, coefficient="one"):

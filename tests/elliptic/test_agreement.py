@@ -6,12 +6,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from solvers.elliptic.methods import DIRECT_METHODS, METHODS, solve
-from tests.elliptic.helpers import random_problem
+from tests.elliptic.helpers import installed, random_problem
 
 RTOL = 1e-8
 
 
 def _applicable(method, p):
+    if not installed(method):
+        return False  # an optional peer (PyAMG) not installed here
     if method == "dst":
         return p.bc == "dirichlet" and p.k is None
     if method == "fft":

@@ -6,8 +6,9 @@ import pytest
 from problems.elliptic import laplace_box
 from reference.laplace_series import LaplaceBoxSeries, laplace_box_discrete
 from solvers.elliptic.methods import DIRECT_METHODS, METHODS, solve
+from tests.elliptic.helpers import method_params
 
-BOX_METHODS = [m for m in METHODS if m != "fft"]  # fft is for periodic boxes
+BOX_METHODS = method_params(m for m in METHODS if m != "fft")  # fft: periodic boxes
 
 
 def _solve_tight(p, method):
