@@ -150,11 +150,24 @@ class SquareProblem(Problem):
                                                 / self.pressure)}
 
     def probe_scores(self, times, series, snapshots, kernel, resolution, completed) -> dict:
-        """L1(rho) at t = 0 and the end; area, perimeter, squareness and overlap (with
-        the exact square) of rho > threshold."""
-        l1 = series.get("L1_density", [])
+        """L1(rho) at t = 0, at the end, its time mean and largest value over the
+        run; area, perimeter, squareness and overlap (with the exact square) of
+        rho > threshold.
+
+        The square oscillates under the spurious surface tension of the density
+        formulations (density-energy at N = 64: L1 0.14 at t = 0.25, 0.39 at
+        t = 1.25, 0.18 at t = 2), so one snapshot scores a phase of that
+        oscillation; the time mean (trapezoidal over the probe times) and the
+        largest value score the whole run. Both need a completed run.
+        """
+        l1 = np.asarray(series.get("L1_density", []), dtype=float)
+        t = np.asarray(times, dtype=float)[:len(l1)]
+        whole = completed and len(l1) > 1 and t[-1] > t[0]
         out = {"L1_density_t0": float(l1[0]) if len(l1) else math.nan,
-               "L1_density_end": float(l1[-1]) if len(l1) else math.nan}
+               "L1_density_end": float(l1[-1]) if len(l1) else math.nan,
+               "L1_density_mean": (float(np.trapezoid(l1, t) / (t[-1] - t[0])) if whole
+                                   else math.nan),
+               "L1_density_max": float(np.max(l1)) if whole else math.nan}
         shapes = {label: self.shape(snap, kernel, resolution) for label, snap in snapshots.items()}
         end = max(snapshots, key=lambda k: snapshots[k]["time"]) if shapes else None
         for key in ("area", "perimeter", "squareness", "overlap"):

@@ -43,13 +43,17 @@ METRICS = {
         ("spike_depth_end", "spike depth at t_end")),
     "square": (
         ("L1_density_t0", "L1(rho) at t = 0"), ("L1_density_end", "L1(rho) at t_end"),
+        ("L1_density_mean", "L1(rho), time mean over [0, t_end]"),
+        ("L1_density_max", "L1(rho), largest over [0, t_end]"),
         ("area_end", "area of rho > 2.5 at t_end [0.25]"),
         ("perimeter_end", "its perimeter [2]"),
         ("squareness_end", "squareness [1; unbounded: a jagged contour exceeds it]"),
         ("overlap_t0", "overlap with the exact square at t = 0 [1]"),
         ("overlap_end", "overlap with the exact square at t_end [1]")),
     "square-moving": (
-        ("L1_density_end", "L1(rho) at t_end"), ("squareness_end", "squareness [1]"),
+        ("L1_density_end", "L1(rho) at t_end"),
+        ("L1_density_mean", "L1(rho), time mean over [0, t_end]"),
+        ("squareness_end", "squareness [1]"),
         ("overlap_end", "overlap with the exact square at t_end [1]")),
     "sod": (
         ("blip_end", "max abs(P - P*)/P* near the contact at t_end"),

@@ -198,3 +198,18 @@ def test_scenes_take_given_positions_of_the_right_shape():
         kh.initial_state(16, positions=rows.positions[:-1])
     with pytest.raises(ValueError, match="glass"):
         get_problem("sod").relaxation_start(16)
+
+
+def test_square_scores_the_whole_run_not_one_phase():
+    """Time mean (trapezoidal, uneven probe times) and largest L1 over the run."""
+    p = get_problem("square")
+    times = [0.0, 0.5, 1.0, 2.0]
+    series = {"L1_density": [0.1, 0.3, 0.2, 0.2]}
+    s = p.probe_scores(times, series, {}, "cubic-spline", 16, True)
+    # (0.2 * 0.5 + 0.25 * 0.5 + 0.2 * 1.0) / 2 by hand
+    assert s["L1_density_mean"] == pytest.approx(0.2125, rel=1e-12)
+    assert s["L1_density_max"] == 0.3 and s["L1_density_end"] == 0.2
+    cut = p.probe_scores(times[:2], {"L1_density": [0.1, 0.3]}, {}, "cubic-spline", 16,
+                         False)
+    assert math.isnan(cut["L1_density_mean"]) and math.isnan(cut["L1_density_max"])
+    assert cut["L1_density_end"] == 0.3  # the last value reached is still reported

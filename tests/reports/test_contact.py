@@ -209,6 +209,9 @@ def test_every_study_entry_completes_or_names_its_failure(short_study):
     l1 = run.record["scores"]["L1_density_end"]
     assert l1 == run.series["L1_density"][-1]
     assert f"{l1:.4g}" in text
+    series = run.series["L1_density"]
+    assert run.record["scores"]["L1_density_max"] == max(series)
+    assert min(series) <= run.record["scores"]["L1_density_mean"] <= max(series)
     # stored, so a second pass runs nothing and renders the same table
     again, [(_, cases2)] = run_studies([study], store, workers=1, progress=False)
     assert not again.ran and len(again.skipped) == len(cases)
@@ -244,7 +247,8 @@ def test_contact_json_has_the_issue_schema(short_study):
     kh = out["variants"]["pressure-energy"]["kelvin-helmholtz"]
     assert {"status", "growth_rate", "linear_rate", "growth_ratio", "fit_window"} <= set(kh)
     sq = out["variants"]["density-energy"]["square"]
-    assert {"L1_density_t0", "L1_density_end", "squareness_end", "overlap_end"} <= set(sq)
+    assert {"L1_density_t0", "L1_density_end", "L1_density_mean", "L1_density_max",
+            "squareness_end", "overlap_end"} <= set(sq)
     assert 0.0 <= sq["overlap_t0"] <= 1.0
 
 
