@@ -13,6 +13,7 @@ shows what threads gain). Compilation is never timed here: call
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import time
@@ -28,6 +29,12 @@ CONFIGS = ((2, "cubic-spline", 1.2), (2, "wendland-c6", 2.0), (3, "cubic-spline"
            (3, "wendland-c6", 2.0))
 # The report's quick sweep: small and cheap (a few seconds on 2 cores).
 QUICK_SIDES = {2: (64, 128, 256), 3: (16, 24, 32)}
+# Issue 10's step-cost targets (serial on a quiet machine): one definition, read by
+# the report's verdicts (``target_verdicts``) and quoted by ``benchmarks/bench_sph``.
+TARGET_NS_PER_NEIGHBOUR = 40.0
+TARGET_FLATNESS = 1.5  # largest / smallest serial cost per particle over N
+TARGET_SPEEDUP = 1.8  # two threads against one ...
+SPEEDUP_MIN_N = 64_000  # ... at this many particles or more
 
 
 @dataclass
@@ -49,6 +56,7 @@ class StepCost:
     list_entries: float
     h_evaluations: float
     load_average: float
+    cores: float = math.nan  # usable cores when measured (nan: not recorded)
 
     def as_dict(self) -> dict:
         """A JSON-serialisable dict of the fields."""
@@ -115,7 +123,16 @@ def measure(dim: int, side: int, kernel: str = "cubic-spline", eta: float = 1.2,
     return StepCost(dim, kernel, float(eta), sim.n, threads, steps, cpu * per, wall * per,
                     ngb, 1e3 * cpu * per / ngb, 1e3 * wall * per / ngb,
                     sim.list_rebuilds - rebuilds, sim.neigh.size / sim.n,
-                    evaluations / steps, _load())
+                    evaluations / steps, _load(), float(_cores()))
+
+
+def _cores() -> int:
+    import os
+
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
 
 
 def _load() -> float:
@@ -157,6 +174,68 @@ def read_json(path: str | Path) -> list[StepCost]:
     if "sph_step_cost" in data:
         return [StepCost(**r) for r in data["sph_step_cost"]]
     names = set(StepCost.__dataclass_fields__)
+    required = {k for k, f in StepCost.__dataclass_fields__.items()
+                if f.default is dataclasses.MISSING}  # older files lack ``cores``
     return [StepCost(**{k: v for k, v in b["extra_info"].items() if k in names})
             for b in data.get("benchmarks", [])
-            if names <= set(b.get("extra_info", {}))]
+            if required <= set(b.get("extra_info", {}))]
+
+
+def measured_under_load(records) -> bool:
+    """Whether any record was measured with more runnable work than cores."""
+    return any(r.load_average > r.cores for r in records
+               if math.isfinite(r.load_average) and math.isfinite(r.cores))
+
+
+def target_verdicts(records) -> list[dict]:
+    """Issue 10's step-cost targets against ``records``, one dict per check.
+
+    Each has ``target``, ``measured`` (text), ``value`` and ``verdict``:
+    ``met``, ``missed``, or ``not measured`` where the records lack the sizes
+    or thread counts a check needs. Serial costs are wall time (one thread,
+    where wall and CPU agree on a quiet machine); the speed-up compares wall
+    times at the same N. A sweep measured under load (1-minute load average
+    above the cores) says so in ``note``: it inflates wall times and spoils
+    speed-ups.
+    """
+    out = []
+    configs = sorted({(r.dim, r.kernel, r.eta) for r in records})
+    for cfg in configs:
+        label = f"{cfg[0]}-d {cfg[1]} η={cfg[2]:g}"
+        serial = sorted((r for r in records if (r.dim, r.kernel, r.eta) == cfg
+                         and r.threads == 1), key=lambda r: r.n)
+        if serial:
+            worst = max(serial, key=lambda r: r.ns_per_neighbour_wall)
+            out.append(_verdict(f"{label}: <= {TARGET_NS_PER_NEIGHBOUR:g} ns per neighbour "
+                                "(serial, every N)", worst.ns_per_neighbour_wall,
+                                worst.ns_per_neighbour_wall <= TARGET_NS_PER_NEIGHBOUR,
+                                f"{worst.ns_per_neighbour_wall:.3g} ns at N = {worst.n}"))
+        if len(serial) >= 2:
+            costs = [r.us_wall for r in serial]
+            ratio = max(costs) / min(costs)
+            out.append(_verdict(f"{label}: serial cost flat within {TARGET_FLATNESS:g}x "
+                                "over N", ratio, ratio <= TARGET_FLATNESS,
+                                f"{ratio:.2f}x over N = {serial[0].n}-{serial[-1].n}"))
+        pairs = [(s_, t) for s_ in serial for t in records
+                 if (t.dim, t.kernel, t.eta) == cfg and t.threads == 2 and t.n == s_.n
+                 and s_.n >= SPEEDUP_MIN_N]
+        name = (f"{label}: >= {TARGET_SPEEDUP:g}x on two threads at N >= "
+                f"{SPEEDUP_MIN_N // 1000}k")
+        if pairs:
+            worst = min(pairs, key=lambda p: p[0].us_wall / p[1].us_wall)
+            speed = worst[0].us_wall / worst[1].us_wall
+            out.append(_verdict(name, speed, speed >= TARGET_SPEEDUP,
+                                f"{speed:.2f}x at N = {worst[0].n}"))
+        else:
+            largest = max((r.n for r in records if (r.dim, r.kernel, r.eta) == cfg), default=0)
+            out.append({"target": name, "measured": f"largest N here {largest}",
+                        "value": math.nan, "verdict": "not measured"})
+    if measured_under_load(records):
+        for v in out:
+            v["note"] = "measured under load"
+    return out
+
+
+def _verdict(target: str, value: float, ok: bool, measured: str) -> dict:
+    return {"target": target, "measured": measured, "value": float(value),
+            "verdict": "met" if ok else "missed"}

@@ -162,7 +162,7 @@ def _performance(out: Path, source) -> str:
 
     if source is True:
         t0 = time.perf_counter()
-        records = perf.sweep()
+        records = perf.sweep(repeats=2)  # the minimum of two filters one-off stalls
         perf.write_json(records, out / "data" / "performance.json")
         label = (f"a quick sweep run by this report ({time.perf_counter() - t0:.1f} s, "
                  "data/performance.json); `python -m benchmarks.sph_scaling` measures "

@@ -79,4 +79,19 @@ def performance_section(records, out, source: str) -> str:
             "that shows what threads gain); `load` is the 1-minute load average "
             "when measured. Compilation is excluded (loops loaded from cache first).\n\n"
             f"![step cost against N]({plot.relative_to(out).as_posix()})\n\n"
+            + targets_markdown(records) + "\n"
             + table.markdown() + "\n" + links + "\n")
+
+
+def targets_markdown(records) -> str:
+    """Issue 10's step-cost targets, each met / missed / not measured, from the records."""
+    from reports.performance import measured_under_load, target_verdicts
+
+    lines = ["**Targets (issue 10; serial on a quiet machine)**", ""]
+    lines += [f"* {v['target']}: {v['measured']} — **{v['verdict']}**"
+              for v in target_verdicts(records)]
+    if measured_under_load(records):
+        lines += ["", "Some points were measured with the load average above the cores: "
+                      "their wall times and speed-ups overstate the cost, so these "
+                      "verdicts are not a quiet machine's."]
+    return "\n".join(lines) + "\n"
