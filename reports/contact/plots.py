@@ -27,6 +27,9 @@ def make_plots(main, problems: dict, theory: dict, out, null_case=None) -> dict:
             plots[f"{scene} growth"] = _growth(sel, problems[scene], theory, out)
     if null_case is not None and "series:amplitude" in null_case.arrays:
         plots["null test (lattice)"] = _null(null_case, out)
+    sel = [r for r in main if r.problem == "square" and "L1_density" in r.series]
+    if sel:
+        plots["square L1(rho) against t"] = _square_l1(sel, out)
     for scene in ("square", "square-moving", "kelvin-helmholtz"):
         sel = [r for r in main if r.problem == scene and r.snapshots]
         if sel:
@@ -94,6 +97,25 @@ def _null(case, out) -> str:
     ax.set_title("Null test: KH seed in a uniform fluid at rest (exact: 1)", fontsize=9)
     ax.legend(fontsize=7)
     return _save(fig, out / "contact-null-test.png")
+
+
+def _square_l1(runs, out) -> str:
+    """L1(rho) of the square against t per variant, its time mean dashed: the
+    density formulations' square oscillates, so one time scores one phase."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    for r in runs:
+        n = min(len(r.times), len(r.series["L1_density"]))
+        (line,) = ax.plot(r.times[:n], r.series["L1_density"][:n], lw=1.2,
+                          label=f"{r.variant} ({r.status})")
+        mean = r.record.get("scores", {}).get("L1_density_mean")
+        if mean is not None and math.isfinite(mean):
+            ax.axhline(mean, color=line.get_color(), lw=0.8, ls="--")
+    ax.set_xlabel("t")
+    ax.set_ylabel("L1(rho) against the exact square")
+    ax.set_ylim(bottom=0)
+    ax.set_title("Square test: L1(rho) over the run (dashed: time means)", fontsize=9)
+    ax.legend(fontsize=7)
+    return _save(fig, out / "contact-square-l1.png")
 
 
 def _maps(runs, scene, out) -> str:

@@ -204,6 +204,7 @@ def test_every_study_entry_completes_or_names_its_failure(short_study):
     pngs = sorted((tmp_path / "plots").glob("contact-*.png"))
     assert pngs and all(p.read_bytes()[:4] == b"\x89PNG" for p in pngs)
     assert (tmp_path / "plots" / "contact-null-test.png").exists()
+    assert (tmp_path / "plots" / "contact-square-l1.png").exists()
     # the table quotes the stored runs
     run = next(r for r in runs if r.problem == "square" and r.variant == "pressure-energy")
     l1 = run.record["scores"]["L1_density_end"]
