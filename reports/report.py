@@ -31,6 +31,7 @@ import json
 import time
 from pathlib import Path
 
+from reports.contact.study import DEFAULT_RESOLUTION as CONTACT_QUICK
 from reports.store.store import ResultStore
 from reports.store.sweep import provenance
 from reports.studies import CONVERGENCE_RTOL, WP_TOLERANCES, Study, run_studies
@@ -44,10 +45,11 @@ ELLIPTIC_WP_METHODS = ("jacobi", "gauss-seidel", "sor", "cg", "multigrid", "mg-c
 SOD_KERNEL = "quintic"
 """The kernel of the headline Sod convergence: M6 has no 1-d lattice bias at its default
 eta (M4 at 1.2 floors L1(rho) near 6e-4: see the M4 study beside it)."""
-# Resolution of the contact comparison at the quick and the full budget. Issue 9 asks
-# for N = 64 quick and 128 full; at today's SPH speed N = 64 does not fit the quick
-# budget (README, "Contact discontinuities"), so the quick report stays at 32.
-CONTACT_RESOLUTION = (32, 128)
+# Resolution of the contact comparison at the quick and the full budget (issue 9:
+# N = 64 quick, 128 full). The whole study at 64 (42 cases) took 4 min 55 s on 2
+# workers on the 2-core AMD machine of 2026-12-22; ``hydroverify report
+# --contact-resolution N`` picks another (32 on a slower machine).
+CONTACT_RESOLUTION = (CONTACT_QUICK, 128)
 
 # name -> (quick resolutions, full resolutions); Sod: N a multiple of 8.
 SPH_RESOLUTIONS = {
@@ -74,8 +76,12 @@ STIFF_N_3D = (33, 100)
 
 
 def default_studies(full: bool = False, contact: bool = True,
-                    stability: bool = True) -> tuple[list, list[str]]:
-    """The default catalogue at the quick or the full budget, and skip notes."""
+                    stability: bool = True,
+                    contact_resolution: int | None = None) -> tuple[list, list[str]]:
+    """The default catalogue at the quick or the full budget, and skip notes.
+
+    ``contact_resolution`` overrides the budget's ``CONTACT_RESOLUTION``.
+    """
     from problems import all_problems
     from reports.contact import ContactStudy
     from reports.contact.pairing import PairingStudy
@@ -112,7 +118,8 @@ def default_studies(full: bool = False, contact: bool = True,
     studies.append(StiffStudy(STIFF_PROBLEMS_3D, STIFF_METHODS, STIFF_N_3D[level],
                               title="Stiff elliptic cases in 3-d", slug="stiff-cases-3d"))
     if contact:
-        studies.append(ContactStudy(resolution=CONTACT_RESOLUTION[level]))
+        studies.append(ContactStudy(resolution=contact_resolution
+                                    or CONTACT_RESOLUTION[level]))
         studies.append(PairingStudy(full=full))
     if stability:
         from reports.stability import StabilityStudy

@@ -1,7 +1,8 @@
 """``hydroverify report``: the default catalogue (or a TOML sweep) into one report.
 
 ``hydroverify report [--out DIR] [--full] [--sweep FILE.toml] [--from-benchmarks FILE]
-[--workers N | --scheduler ADDRESS] [--fresh] [--retry-failed] [--no-contact] [--no-stability]
+[--workers N | --scheduler ADDRESS] [--fresh] [--retry-failed] [--no-contact]
+[--contact-resolution N] [--no-stability]
 [--no-progress] [--sph-scheme NAME] [--elliptic-solver NAME]``
 runs every study (``reports.report.default_studies``; the contact and
 stability studies are part of the default catalogue) and writes ``DIR/index.md``.
@@ -27,6 +28,9 @@ def register(subparsers) -> None:
                      help="pytest-benchmark JSON to fold into the work-precision view")
     rep.add_argument("--no-contact", action="store_true",
                      help="skip the formulations-at-contacts comparison")
+    rep.add_argument("--contact-resolution", type=int, default=None, metavar="N",
+                     help="particles per unit length in the contact comparison's light "
+                          "fluid (default 64, 128 with --full; the kernel support must fit)")
     rep.add_argument("--sph-scheme", default=None, metavar="NAME[,NAME]",
                      help="external SPH scheme(s) run beside ours in the SPH studies: "
                           "module:function, file.py:function or an entry point of "
@@ -53,22 +57,31 @@ def cmd_report(args) -> int:
     from reports.report import build_report, default_studies
     from reports.studies import studies_from_specs
 
-    out = prepare_out(args)
     if args.sweep and (args.sph_scheme or args.elliptic_solver):
         raise ValueError("with --sweep, name external solvers in the sweep file's "
                          "formulations or methods instead of --sph-scheme/--elliptic-solver")
+    if args.contact_resolution is not None and (args.no_contact or args.sweep):
+        raise ValueError("--contact-resolution needs the contact comparison (not "
+                         "--no-contact or --sweep)")
     if args.sweep:
         from reports.store.sweep import load_toml
 
         studies, notes = studies_from_specs(load_toml(args.sweep)), [f"Sweep file `{args.sweep}`."]
     else:
-        studies, notes = default_studies(full=args.full, contact=not args.no_contact,
-                                         stability=not args.no_stability)
+        try:
+            studies, notes = default_studies(full=args.full, contact=not args.no_contact,
+                                             stability=not args.no_stability,
+                                             contact_resolution=args.contact_resolution)
+        except ValueError as exc:
+            if args.contact_resolution is None:
+                raise
+            raise ValueError(f"--contact-resolution {args.contact_resolution}: {exc}") from None
     studies = with_externals(studies, args.sph_scheme, args.elliptic_solver)
     if args.from_benchmarks and not Path(args.from_benchmarks).is_file():
         raise ValueError(f"--from-benchmarks: no such file {args.from_benchmarks!r}")
     if args.performance and not Path(args.performance).is_file():
         raise ValueError(f"--performance: no such file {args.performance!r}")
+    out = prepare_out(args)  # after every check of the arguments: nothing made on bad input
     # A --sweep report holds the user's cases only: no SPH step-cost sweep unless a
     # saved one is named (--performance FILE).
     performance = False if args.no_performance else (args.performance or not args.sweep)

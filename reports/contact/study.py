@@ -49,7 +49,7 @@ DEFAULT_KERNEL = "wendland-c6"
 DEFAULT_ETA = 2.4
 DEFAULT_ARRANGEMENT = "lattice"
 KERNEL = DEFAULT_KERNEL  # the name benchmarks import
-DEFAULT_RESOLUTION = 32
+DEFAULT_RESOLUTION = 64  # issue 9's quick resolution (the report's quick budget too)
 SCENES = ("kelvin-helmholtz", "rayleigh-taylor", "rayleigh-taylor-viscous", "square",
           "square-moving", "sod")
 GLASS_SCENES = frozenset({"kelvin-helmholtz", "rayleigh-taylor", "rayleigh-taylor-viscous",

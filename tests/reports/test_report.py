@@ -212,3 +212,27 @@ def test_corrupt_and_stray_store_files_are_noted_in_the_index(tiny_report, froze
     assert "3 cases: 1 run now, 2 reused" in md
     assert f"Corrupt store file `{victim}`" in md and "recomputed" in md
     assert "backup-copy.h5` in the store: skipped" in md
+
+
+def test_contact_resolution_is_issue_9s_by_default_and_can_be_chosen():
+    from reports.report import CONTACT_RESOLUTION
+
+    assert CONTACT_RESOLUTION == (64, 128)  # issue 9: N = 64 quick, 128 full
+    contact = [s for s in default_studies()[0] if s.kind == "contact"]
+    assert [s.resolution for s in contact] == [64]
+    full = [s for s in default_studies(full=True)[0] if s.kind == "contact"]
+    assert [s.resolution for s in full] == [128]
+    chosen = [s for s in default_studies(contact_resolution=40)[0] if s.kind == "contact"]
+    assert [s.resolution for s in chosen] == [40]
+
+
+@pytest.mark.parametrize("extra,needle", [
+    (["--contact-resolution", "4"], "--contact-resolution 4: resolution must be"),
+    (["--contact-resolution", "32", "--no-contact"], "needs the contact comparison")])
+def test_report_refuses_a_bad_contact_resolution_before_any_work(tmp_path, capsys, extra,
+                                                                 needle):
+    out = tmp_path / "r"
+    assert main(["report", "--out", str(out), "--no-progress", *extra]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and needle in err[0]
+    assert not out.exists()
