@@ -29,8 +29,8 @@ CONFIGS = ((2, "cubic-spline", 1.2), (2, "wendland-c6", 2.0), (3, "cubic-spline"
            (3, "wendland-c6", 2.0))
 # The report's quick sweep: small and cheap (a few seconds on 2 cores).
 QUICK_SIDES = {2: (64, 128, 256), 3: (16, 24, 32)}
-# Issue 10's step-cost targets (serial on a quiet machine): one definition, read by
-# the report's verdicts (``target_verdicts``) and quoted by ``benchmarks/bench_sph``.
+# Issue 10's step-cost targets (serial on a quiet machine), read by the report's
+# verdicts (``target_verdicts``); ``benchmarks/bench_sph``'s docstring states them.
 TARGET_NS_PER_NEIGHBOUR = 40.0
 TARGET_FLATNESS = 1.5  # largest / smallest serial cost per particle over N
 TARGET_SPEEDUP = 1.8  # two threads against one ...

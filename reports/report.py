@@ -118,8 +118,8 @@ def default_studies(full: bool = False, contact: bool = True,
     studies.append(StiffStudy(STIFF_PROBLEMS_3D, STIFF_METHODS, STIFF_N_3D[level],
                               title="Stiff elliptic cases in 3-d", slug="stiff-cases-3d"))
     if contact:
-        studies.append(ContactStudy(resolution=contact_resolution
-                                    or CONTACT_RESOLUTION[level]))
+        studies.append(ContactStudy(resolution=CONTACT_RESOLUTION[level]
+                                    if contact_resolution is None else contact_resolution))
         studies.append(PairingStudy(full=full))
     if stability:
         from reports.stability import StabilityStudy

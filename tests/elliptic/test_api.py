@@ -21,7 +21,7 @@ from solvers.elliptic import (
 )
 from solvers.elliptic import methods as registry
 from solvers.elliptic.common import COMMON_OPTIONS
-from solvers.elliptic.methods import PEERS
+from tests.elliptic.helpers import installed
 
 ITER = sorted(ITERATIVE)
 
@@ -32,7 +32,7 @@ SPECIFIC = {"omega": 1.5, "cycle": "W", "pre": 1, "post": 1, "fmg": False, "work
 
 def _usable(method):
     """Skip a peer method where its library is not installed."""
-    if method in PEERS and not peers.available():
+    if not installed(method):
         pytest.skip(f"{method}: {peers.MISSING}")
 
 

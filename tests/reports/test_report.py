@@ -228,6 +228,7 @@ def test_contact_resolution_is_issue_9s_by_default_and_can_be_chosen():
 
 @pytest.mark.parametrize("extra,needle", [
     (["--contact-resolution", "4"], "--contact-resolution 4: resolution must be"),
+    (["--contact-resolution", "0"], "--contact-resolution 0: resolution must be"),
     (["--contact-resolution", "32", "--no-contact"], "needs the contact comparison")])
 def test_report_refuses_a_bad_contact_resolution_before_any_work(tmp_path, capsys, extra,
                                                                  needle):
