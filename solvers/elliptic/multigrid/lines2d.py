@@ -163,9 +163,11 @@ def _line(u, f, kc, a, g, cq, z, zs, kl, im, ip, fm, fp, lo, hi, h2, L, colour, 
                 rhs += kl[Lf, hi - 1] * u[L, hi]
         prev = rhs * g[Lf, q] - a[Lf, q] * prev  # one multiply-add on the chain
         u[L, p] = prev
-    for q in range(m - 2, -1, -1):  # back substitution
+    nxt = prev  # back substitution, the carried value kept out of memory
+    for q in range(m - 2, -1, -1):
         p = lo + q
-        u[L, p] -= cq[Lf, q] * u[L, p + 1]
+        nxt = u[L, p] - cq[Lf, q] * nxt
+        u[L, p] = nxt
     if bc == _PERIODIC:  # Sherman-Morrison for the two corners
         s = (u[L, lo] + zs[Lf, 0] * u[L, hi - 1]) / zs[Lf, 1]
         for q in range(m):
@@ -210,8 +212,10 @@ def _line_pair(u, f, kc, a, g, cq, z, zs, kl, im, ip, fm, fp, lo, hi, h2, La, Lb
         u[Lb, p] = db
     for q in range(m - 2, -1, -1):
         p = lo + q
-        u[La, p] -= cq[Fa, q] * u[La, p + 1]
-        u[Lb, p] -= cq[Fb, q] * u[Lb, p + 1]
+        da = u[La, p] - cq[Fa, q] * da
+        db = u[Lb, p] - cq[Fb, q] * db
+        u[La, p] = da
+        u[Lb, p] = db
     if bc == _PERIODIC:
         sa = (u[La, lo] + zs[Fa, 0] * u[La, hi - 1]) / zs[Fa, 1]
         sb = (u[Lb, lo] + zs[Fb, 0] * u[Lb, hi - 1]) / zs[Fb, 1]

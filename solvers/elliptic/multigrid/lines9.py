@@ -73,9 +73,10 @@ def _line9(u, f, T, a, g, cq, z, zs, imL, ipL, imp, ipp, lop, hip, L, periodic):
                 rhs -= T[1, 2, L, p] * u[L, pp]
         prev = rhs * g[L, q] - a[L, q] * prev
         u[L, p] = prev
-    for q in range(m - 2, -1, -1):
+    for q in range(m - 2, -1, -1):  # the carried value kept out of memory
         p = lop + q
-        u[L, p] -= cq[L, q] * u[L, p + 1]
+        prev = u[L, p] - cq[L, q] * prev
+        u[L, p] = prev
     if periodic:
         s = (u[L, lop] + zs[L, 0] * u[L, hip - 1]) / zs[L, 1]
         for q in range(m):
