@@ -43,12 +43,13 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from solvers.sph.forces import compute_forces
 from solvers.sph.formulations import rates_of, weight
 from solvers.sph.integrator import health_and_timestep
 from solvers.sph.neighbours import separation
+from solvers.sph.parallel import over_ranges
 from solvers.sph.simulation import SPHSimulation
 from solvers.sph.status import MAX_STEPS, OK, TIMESTEP_COLLAPSE, StepReport
 
@@ -104,10 +105,14 @@ class BlockSteps:
         return f"block+limiter{self.limiter:g}" + ("" if self.wakeup else "-no-wakeup")
 
 
-@njit(parallel=True, cache=True)
 def courant_steps(mask, vsig, h, acc, courant, out) -> None:
     """Per-particle step: the criterion of ``health_and_timestep`` before its minimum."""
-    for i in prange(h.shape[0]):
+    over_ranges(_courant_steps, h.shape[0], mask, vsig, h, acc, courant, out)
+
+
+@njit(cache=True, nogil=True)
+def _courant_steps(mask, vsig, h, acc, courant, out, start, stop) -> None:
+    for i in range(start, stop):
         if not mask[i]:
             continue
         a2 = acc[i, 0] ** 2 + acc[i, 1] ** 2 + acc[i, 2] ** 2
@@ -148,12 +153,20 @@ def neighbour_minimum(select, ref, pos, h, support, offsets, neigh, box_lo, box_
                     out[j] = ref[i]
 
 
-@njit(parallel=True, cache=True)
 def drift_and_predict(dt, dim, smooth_pressure, evolve_entropy, gamma, pos, vel, acc, e,
                       de_dt, h, rho, y, drho_dt, mass, live, lag, box_lo, box_hi, periodic,
                       v_pred, e_pred, xw) -> None:
     """Drift everyone by dt; predict v, e (lag after the step midpoint), h, rho, y; weights."""
-    for i in prange(pos.shape[0]):
+    over_ranges(_drift_and_predict, pos.shape[0], dt, dim, smooth_pressure, evolve_entropy,
+                gamma, pos, vel, acc, e, de_dt, h, rho, y, drho_dt, mass, live, lag, box_lo,
+                box_hi, periodic, v_pred, e_pred, xw)
+
+
+@njit(cache=True, nogil=True)
+def _drift_and_predict(dt, dim, smooth_pressure, evolve_entropy, gamma, pos, vel, acc, e,
+                       de_dt, h, rho, y, drho_dt, mass, live, lag, box_lo, box_hi, periodic,
+                       v_pred, e_pred, xw, start, stop) -> None:
+    for i in range(start, stop):
         for a in range(dim):
             x = pos[i, a] + dt * vel[i, a]
             if periodic[a]:
@@ -175,12 +188,18 @@ def drift_and_predict(dt, dim, smooth_pressure, evolve_entropy, gamma, pos, vel,
         xw[i] = weight(smooth_pressure, evolve_entropy, gamma, mass[i], e_pred[i])
 
 
-@njit(parallel=True, cache=True)
 def close_steps(active, half, evolve_entropy, gamma, mass, rho, du_thermo, du_visc, gravity,
                 acc, vel, e, de_dt, du_dt) -> None:
     """Rates, external gravity and the second half kick of the active particles."""
+    over_ranges(_close_steps, mass.shape[0], active, half, evolve_entropy, gamma, mass, rho,
+                du_thermo, du_visc, gravity, acc, vel, e, de_dt, du_dt)
+
+
+@njit(cache=True, nogil=True)
+def _close_steps(active, half, evolve_entropy, gamma, mass, rho, du_thermo, du_visc, gravity,
+                 acc, vel, e, de_dt, du_dt, start, stop) -> None:
     has_gravity = gravity.shape[0] > 0
-    for i in prange(mass.shape[0]):
+    for i in range(start, stop):
         if not active[i]:
             continue
         de, du = rates_of(evolve_entropy, gamma, mass[i], rho[i], du_thermo[i], du_visc[i])
@@ -193,10 +212,14 @@ def close_steps(active, half, evolve_entropy, gamma, mass, rho, du_thermo, du_vi
         e[i] += half[i] * de
 
 
-@njit(parallel=True, cache=True)
 def kick(select, half, acc, de_dt, vel, e) -> None:
     """vel += half acc, e += half de_dt for the selected particles (half may be < 0)."""
-    for i in prange(e.shape[0]):
+    over_ranges(_kick, e.shape[0], select, half, acc, de_dt, vel, e)
+
+
+@njit(cache=True, nogil=True)
+def _kick(select, half, acc, de_dt, vel, e, start, stop) -> None:
+    for i in range(start, stop):
         if select[i]:
             for a in range(3):
                 vel[i, a] += half[i] * acc[i, a]

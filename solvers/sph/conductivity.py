@@ -28,17 +28,17 @@ so conduction still conserves energy exactly. With
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from solvers.sph.density import ROWS_PER_CHUNK
 from solvers.sph.kernels import inverse_power, kernel_support, kernel_table
 from solvers.sph.neighbours import half_periods, longest_row, wrap
+from solvers.sph.parallel import over_ranges
 
 DECAY = 0.1
 """Decay constant C of tau = h / (C v_sig) (Price 2008; Morris & Monaghan 1997)."""
 
 
-@njit(parallel=True, cache=True, error_model="numpy")
 def laplacian_u(pos, mass, rho, h, u_spec, active, offsets, neigh, kid, dim, box_lo,
                 box_hi, periodic, lap) -> None:
     """SPH Laplacian of u at every active particle (module notes); 0 elsewhere.
@@ -47,14 +47,22 @@ def laplacian_u(pos, mass, rho, h, u_spec, active, offsets, neigh, kid, dim, box
     support compacted without a branch, the kernel derivative at all of
     them in one vectorised call, then the sum.
     """
+    n_chunks = (pos.shape[0] + ROWS_PER_CHUNK - 1) // ROWS_PER_CHUNK
+    over_ranges(_laplacian_u, n_chunks, pos, mass, rho, h, u_spec, active, offsets, neigh,
+                kid, dim, box_lo, box_hi, periodic, lap)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _laplacian_u(pos, mass, rho, h, u_spec, active, offsets, neigh, kid, dim, box_lo,
+                 box_hi, periodic, lap, c_start, c_stop) -> None:
+    """:func:`laplacian_u` on the row chunks ``c_start .. c_stop - 1``."""
     n = pos.shape[0]
     box_len = box_hi - box_lo
     lx, ly, lz = box_len[0], box_len[1], box_len[2]
     half_x, half_y, half_z = half_periods(box_len, periodic)
     support = kernel_support(kid)
     width = longest_row(offsets)
-    n_chunks = (n + ROWS_PER_CHUNK - 1) // ROWS_PER_CHUNK
-    for c in prange(n_chunks):
+    for c in range(c_start, c_stop):
         sj = np.empty(width, dtype=np.uint64)  # unsigned: no wrap-around test
         sq, sr = np.empty(width), np.empty(width)
         sw, sdw, sd2w = np.empty(width), np.empty(width), np.empty(width)
@@ -85,10 +93,16 @@ def laplacian_u(pos, mass, rho, h, u_spec, active, offsets, neigh, kid, dim, box
             lap[i] = 2.0 * acc
 
 
-@njit(parallel=True, cache=True)
 def update_alpha_u(dt, alpha_max, decay, lap, u_spec, h, vsig, active, alpha_u) -> None:
     """One implicit step of the switch over ``dt`` (dt = 0: the steady value)."""
-    for i in prange(alpha_u.shape[0]):
+    over_ranges(_update_alpha_u, alpha_u.shape[0], dt, alpha_max, decay, lap, u_spec, h,
+                vsig, active, alpha_u)
+
+
+@njit(cache=True, nogil=True)
+def _update_alpha_u(dt, alpha_max, decay, lap, u_spec, h, vsig, active, alpha_u, start,
+                    stop) -> None:
+    for i in range(start, stop):
         if not active[i]:
             continue
         source = h[i] * abs(lap[i]) / np.sqrt(max(u_spec[i], 1e-300))

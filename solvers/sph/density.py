@@ -33,10 +33,11 @@ reported states are exact sums at their h.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from solvers.sph.kernels import inverse_power, kernel_support, kernel_table, kernel_w_dw
 from solvers.sph.neighbours import half_periods, longest_row, separation, wrap
+from solvers.sph.parallel import over_ranges
 
 H_OK = 0
 H_NOT_CONVERGED = 1
@@ -199,7 +200,6 @@ def _model_root(h0, s0, s1, s2, target, dim):
     return delta, abs(step) <= 1e-12 * h0
 
 
-@njit(parallel=True, cache=True, error_model="numpy")
 def solve_density(pos, vel, mass, xw, h, h_cap, frozen, offsets, neigh, kid, dim,
                   eta, box_lo, box_hi, periodic, tol, maxiter, want_extras, extrapolate,
                   rho, drho_dh, y, dy_dh, divv, curlv, nngb, hstatus,
@@ -232,14 +232,28 @@ def solve_density(pos, vel, mass, xw, h, h_cap, frozen, offsets, neigh, kid, dim
         Particles whose root lies beyond ``h_cap`` (status ``H_BEYOND_LIST``);
         the caller must widen the pair list and solve again.
     """
+    n_chunks = (pos.shape[0] + ROWS_PER_CHUNK - 1) // ROWS_PER_CHUNK
+    parts = over_ranges(_solve_chunks, n_chunks, pos, vel, mass, xw, h, h_cap, frozen,
+                        offsets, neigh, kid, dim, eta, box_lo, box_hi, periodic, tol,
+                        maxiter, want_extras, extrapolate, rho, drho_dh, y, dy_dh, divv,
+                        curlv, nngb, hstatus, iterations)
+    return sum(p[0] for p in parts), sum(p[1] for p in parts)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _solve_chunks(pos, vel, mass, xw, h, h_cap, frozen, offsets, neigh, kid, dim,
+                  eta, box_lo, box_hi, periodic, tol, maxiter, want_extras, extrapolate,
+                  rho, drho_dh, y, dy_dh, divv, curlv, nngb, hstatus, iterations,
+                  c_start, c_stop) -> tuple[int, int]:
+    """:func:`solve_density` on the row chunks ``c_start .. c_stop - 1``; returns
+    their (not converged, beyond list) counts."""
     n = pos.shape[0]
     box_len = box_hi - box_lo
     target_c = eta ** dim
     failures = 0
     beyond = 0
     width = longest_row(offsets)
-    n_chunks = (n + ROWS_PER_CHUNK - 1) // ROWS_PER_CHUNK
-    for c in prange(n_chunks):
+    for c in range(c_start, c_stop):
         # Row scratch for the pair passes, one set per chunk of rows.
         scratch_j = np.empty(width, dtype=np.uint64)  # unsigned: no wrap-around test
         sq, sr, sx, sy = np.empty(width), np.empty(width), np.empty(width), np.empty(width)
@@ -332,9 +346,8 @@ def solve_density(pos, vel, mass, xw, h, h_cap, frozen, offsets, neigh, kid, dim
                 divv[i], curlv[i] = _velocity_derivatives(
                     i, hh, rho_i, pos, vel, mass, offsets, neigh, kid, dim, box_len, periodic)
             hstatus[i] = status
-    for i in range(n):
-        if hstatus[i] == H_NOT_CONVERGED:
-            failures += 1
-        elif hstatus[i] == H_BEYOND_LIST:
-            beyond += 1
+            if status == H_NOT_CONVERGED:
+                failures += 1
+            elif status == H_BEYOND_LIST:
+                beyond += 1
     return failures, beyond

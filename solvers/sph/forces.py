@@ -40,14 +40,15 @@ the same order whatever the number of threads (bit-identical results).
 
 from __future__ import annotations
 
+import numba
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from solvers.sph.kernels import inverse_power, kernel_support, kernel_table
 from solvers.sph.neighbours import half_periods, longest_row, wrap
+from solvers.sph.parallel import over_ranges
 
 
-@njit(parallel=True, cache=True, error_model="numpy")
 def compute_forces(pos, vel, mass, xw, rho, h, q_factor, c_corr, f_gradh,
                    sound_speed, balsara, active, offsets, designated_end, neigh,
                    slab_start, slab_members, n_colours, kid, dim,
@@ -91,26 +92,67 @@ def compute_forces(pos, vel, mass, xw, rho, h, q_factor, c_corr, f_gradh,
         Output largest pair signal velocity of each particle.
     """
     n = pos.shape[0]
-    box_len = box_hi - box_lo
-    for i in prange(n):
+    pair_args = (pos, vel, mass, xw, rho, h, q_factor, c_corr, f_gradh, sound_speed,
+                 balsara, active, offsets, designated_end, neigh, slab_start, slab_members,
+                 n_colours, kid, dim, box_lo, box_hi, periodic, alpha, beta, use_viscosity,
+                 u_spec, pressure, alpha_u, use_conductivity, acc, du_thermo, du_visc,
+                 drho_dt, vsig_max)
+    if numba.get_num_threads() == 1:  # one compiled call (each call costs ~10 us)
+        _slab_forces(*pair_args, 0, True, 0, 0)
+        return
+    over_ranges(_clear, n, sound_speed, acc, du_thermo, du_visc, drho_dt, vsig_max)
+    n_slabs = slab_start.shape[0] - 1
+    for colour in range(n_colours):  # the slabs of one colour write disjoint particles
+        over_ranges(_slab_forces, (n_slabs - colour + n_colours - 1) // n_colours,
+                    *pair_args, colour, False)
+    over_ranges(_finish, n, mass, f_gradh, sound_speed, active, acc, du_thermo, du_visc,
+                drho_dt, vsig_max)
+
+
+@njit(cache=True, nogil=True)
+def _clear(sound_speed, acc, du_thermo, du_visc, drho_dt, vsig_max, start, stop) -> None:
+    """Zero the sums of particles ``start .. stop - 1`` (the signal velocity: 2 c)."""
+    for i in range(start, stop):
         for a in range(3):
             acc[i, a] = 0.0
         du_thermo[i] = 0.0
         du_visc[i] = 0.0
         drho_dt[i] = 0.0
         vsig_max[i] = 2.0 * sound_speed[i]
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _slab_forces(pos, vel, mass, xw, rho, h, q_factor, c_corr, f_gradh, sound_speed,
+                 balsara, active, offsets, designated_end, neigh, slab_start, slab_members,
+                 n_colours, kid, dim, box_lo, box_hi, periodic, alpha, beta, use_viscosity,
+                 u_spec, pressure, alpha_u, use_conductivity, acc, du_thermo, du_visc,
+                 drho_dt, vsig_max, colour, whole, t_start, t_stop) -> None:
+    """The pair terms of the rows of slabs ``colour + t * n_colours`` for ``t`` in
+    ``t_start .. t_stop - 1`` (module notes), added to both particles of each pair.
+
+    ``whole``: the entire pass instead, serially (clear, every slab in colour
+    order, finish): the same operations in the same order as the threaded pass.
+    """
+    n = pos.shape[0]
     n_slabs = slab_start.shape[0] - 1
+    if whole:
+        _clear(sound_speed, acc, du_thermo, du_visc, drho_dt, vsig_max, 0, n)
+    box_len = box_hi - box_lo
     support = kernel_support(kid)
     lx, ly, lz = box_len[0], box_len[1], box_len[2]
     half_x, half_y, half_z = half_periods(box_len, periodic)
     width = longest_row(offsets)
-    for colour in range(n_colours):
-        for t in prange((n_slabs - colour + n_colours - 1) // n_colours):
-            s = colour + t * n_colours
+    for c in range(n_colours if whole else 1):
+        col = c if whole else colour
+        t_lo = 0 if whole else t_start
+        t_hi = (n_slabs - col + n_colours - 1) // n_colours if whole else t_stop
+        for t in range(t_lo, t_hi):
+            s = col + t * n_colours
             # Row scratch: the kept pairs' geometry, then the kernel at both h.
             # Unsigned indices: numba then skips its negative-index wrap-around test.
             sj = np.empty(width, dtype=np.uint64)
-            sx, sy, sz, sr = np.empty(width), np.empty(width), np.empty(width), np.empty(width)
+            sx, sy, sz = np.empty(width), np.empty(width), np.empty(width)
+            sr = np.empty(width)
             # q at h_i in [0, kept), then q at h_j in [kept, 2 kept): one kernel call.
             sq, sqj = np.empty(2 * width), np.empty(width)
             sw, sdw, sd2w = np.empty(2 * width), np.empty(2 * width), np.empty(2 * width)
@@ -232,7 +274,16 @@ def compute_forces(pos, vel, mass, xw, rho, h, q_factor, c_corr, f_gradh,
                 du_visc[i] += dUv
                 drho_dt[i] += drho
                 vsig_max[i] = vsig_i
-    for i in prange(n):
+
+    if whole:
+        _finish(mass, f_gradh, sound_speed, active, acc, du_thermo, du_visc, drho_dt,
+                vsig_max, 0, n)
+
+@njit(cache=True, nogil=True)
+def _finish(mass, f_gradh, sound_speed, active, acc, du_thermo, du_visc, drho_dt, vsig_max,
+            start, stop) -> None:
+    """Accelerations from forces, the grad-h factor of d rho/dt; inactive rows zeroed."""
+    for i in range(start, stop):
         if active[i]:
             mi = mass[i]
             for a in range(3):

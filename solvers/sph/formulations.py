@@ -44,7 +44,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
+
+from solvers.sph.parallel import over_ranges
 
 SMOOTHED = ("mass", "pressure")
 EVOLVED = ("energy", "entropy")
@@ -181,10 +183,16 @@ def weight(smooth_pressure, evolve_entropy, gamma, mass, e) -> float:
     return mass
 
 
-@njit(parallel=True, cache=True)
 def particle_weights(smooth_pressure, evolve_entropy, gamma, mass, e, xw) -> None:
     """Fill the weights ``x_i`` from the evolved variable ``e`` (u or A)."""
-    for i in prange(mass.shape[0]):
+    over_ranges(_particle_weights, mass.shape[0], smooth_pressure, evolve_entropy, gamma,
+                mass, e, xw)
+
+
+@njit(cache=True, nogil=True)
+def _particle_weights(smooth_pressure, evolve_entropy, gamma, mass, e, xw, start,
+                      stop) -> None:
+    for i in range(start, stop):
         xw[i] = weight(smooth_pressure, evolve_entropy, gamma, mass[i], e[i])
 
 

@@ -4,7 +4,8 @@ A step of :class:`solvers.sph.simulation.SPHSimulation` is: ``begin_step``
 (kick, drift, predict, h predictor, particle weights), the pair-list check,
 the density solve, ``after_density`` (boundary state, thermodynamics,
 Balsara factors), the force loop, ``end_step`` (gravity, rates, kick) and
-``health_and_timestep``. Each is one compiled call.
+``health_and_timestep``. Each is one compiled loop over a particle range
+(``solvers.sph.parallel``: one range per thread).
 
 The loops take their arrays as separate arguments. Passing the particle
 fields as one NamedTuple was measured (commit 81b5114): numbers bit-identical
@@ -17,10 +18,11 @@ inside ``prange`` loops (numba issues #5872, #7135, #10338).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from solvers.sph.formulations import rates_of, specific_energy, thermo_state, weight
 from solvers.sph.neighbours import max_relative_displacement
+from solvers.sph.parallel import over_ranges
 
 # Health codes returned by health_and_timestep.
 HEALTH_OK = 0
@@ -29,7 +31,6 @@ HEALTH_NEGATIVE_ENERGY = 2
 HEALTH_NEGATIVE_PRESSURE = 3
 
 
-@njit(parallel=True, cache=True)
 def begin_step(dt, dim, smooth_pressure, evolve_entropy, gamma, pos, vel, acc, e, de_dt, h,
                drho_dt, rho, mass, active, box_lo, box_hi, periodic, v_pred, e_pred, xw) -> None:
     """First half kick, drift, prediction of v and e at the new time, h predictor.
@@ -37,8 +38,17 @@ def begin_step(dt, dim, smooth_pressure, evolve_entropy, gamma, pos, vel, acc, e
     The h predictor follows the continuity rate: dh/dt = -h/(dim rho) d rho/dt.
     Weights x_i are formed from the predicted evolved variable.
     """
+    over_ranges(_begin_step, pos.shape[0], dt, dim, smooth_pressure, evolve_entropy, gamma,
+                pos, vel, acc, e, de_dt, h, drho_dt, rho, mass, active, box_lo, box_hi,
+                periodic, v_pred, e_pred, xw)
+
+
+@njit(cache=True, nogil=True)
+def _begin_step(dt, dim, smooth_pressure, evolve_entropy, gamma, pos, vel, acc, e, de_dt, h,
+                drho_dt, rho, mass, active, box_lo, box_hi, periodic, v_pred, e_pred, xw,
+                start, stop) -> None:
     half = 0.5 * dt
-    for i in prange(pos.shape[0]):
+    for i in range(start, stop):
         if active[i]:
             for a in range(3):
                 vel[i, a] += half * acc[i, a]
@@ -59,7 +69,6 @@ def begin_step(dt, dim, smooth_pressure, evolve_entropy, gamma, pos, vel, acc, e
         xw[i] = weight(smooth_pressure, evolve_entropy, gamma, mass[i], e_pred[i])
 
 
-@njit(parallel=True, cache=True)
 def after_density(smooth_pressure, evolve_entropy, gamma, dim, mass, xw, e, h, rho, drho_dh,
                   y, dy_dh, frozen, rho_frozen, pressure, q_factor, c_corr, f_gradh,
                   sound_speed, use_balsara, divv, curlv, balsara, want_u, u_spec) -> None:
@@ -69,8 +78,19 @@ def after_density(smooth_pressure, evolve_entropy, gamma, dim, mass, xw, e, h, r
     h-derivatives (``rho_frozen`` is empty when there are none) and a Balsara
     factor of 1.
     """
+    over_ranges(_after_density, mass.shape[0], smooth_pressure, evolve_entropy, gamma, dim,
+                mass, xw, e, h, rho, drho_dh, y, dy_dh, frozen, rho_frozen, pressure,
+                q_factor, c_corr, f_gradh, sound_speed, use_balsara, divv, curlv, balsara,
+                want_u, u_spec)
+
+
+@njit(cache=True, nogil=True)
+def _after_density(smooth_pressure, evolve_entropy, gamma, dim, mass, xw, e, h, rho, drho_dh,
+                   y, dy_dh, frozen, rho_frozen, pressure, q_factor, c_corr, f_gradh,
+                   sound_speed, use_balsara, divv, curlv, balsara, want_u, u_spec,
+                   start, stop) -> None:
     has_frozen = rho_frozen.shape[0] > 0
-    for i in prange(mass.shape[0]):
+    for i in range(start, stop):
         is_frozen = has_frozen and frozen[i]
         if is_frozen:
             rho[i] = rho_frozen[i]
@@ -95,7 +115,6 @@ def after_density(smooth_pressure, evolve_entropy, gamma, dim, mass, xw, e, h, r
                                         rho[i], y[i])
 
 
-@njit(parallel=True, cache=True)
 def end_step(half_dt, evolve_entropy, gamma, mass, rho, du_thermo, du_visc, de_dt, du_dt, acc,
              gravity, vel, e, active) -> None:
     """External gravity, rates of the evolved variable, and the second half kick.
@@ -103,8 +122,15 @@ def end_step(half_dt, evolve_entropy, gamma, mass, rho, du_thermo, du_visc, de_d
     ``gravity`` is empty when the scene has none. ``half_dt = 0`` gives the
     rates only (initialisation).
     """
+    over_ranges(_end_step, mass.shape[0], half_dt, evolve_entropy, gamma, mass, rho,
+                du_thermo, du_visc, de_dt, du_dt, acc, gravity, vel, e, active)
+
+
+@njit(cache=True, nogil=True)
+def _end_step(half_dt, evolve_entropy, gamma, mass, rho, du_thermo, du_visc, de_dt, du_dt,
+              acc, gravity, vel, e, active, start, stop) -> None:
     has_gravity = gravity.shape[0] > 0
-    for i in prange(mass.shape[0]):
+    for i in range(start, stop):
         de, du = rates_of(evolve_entropy, gamma, mass[i], rho[i], du_thermo[i], du_visc[i])
         de_dt[i] = de
         du_dt[i] = du
@@ -117,37 +143,41 @@ def end_step(half_dt, evolve_entropy, gamma, mass, rho, du_thermo, du_visc, de_d
             e[i] += half_dt * de
 
 
-@njit(parallel=True, cache=True)
 def health_and_timestep(active, vsig, h, acc, e, pressure, courant) -> tuple[float, int]:
     """Courant/acceleration time step and a health code in one pass."""
-    n = h.shape[0]
-    dt_i = np.full(n, np.inf)
-    code = np.zeros(n, dtype=np.int64)
-    for i in prange(n):
+    parts = over_ranges(_health_range, h.shape[0], active, vsig, h, acc, e, pressure)
+    dt = min(p[0] for p in parts)
+    codes = [p[1] for p in parts]
+    worst = HEALTH_NONFINITE if HEALTH_NONFINITE in codes else max(codes)
+    return courant * dt, worst
+
+
+@njit(cache=True, nogil=True)
+def _health_range(active, vsig, h, acc, e, pressure, start, stop) -> tuple[float, int]:
+    """(least step, worst health code) over particles ``start .. stop - 1``
+    (a non-finite state outranks the others)."""
+    dt_min = np.inf
+    worst = HEALTH_OK
+    nonfinite = False
+    for i in range(start, stop):
         if not active[i]:
             continue
         a2 = acc[i, 0] ** 2 + acc[i, 1] ** 2 + acc[i, 2] ** 2
         if not (np.isfinite(a2) and np.isfinite(e[i]) and np.isfinite(pressure[i])
                 and np.isfinite(h[i])):
-            code[i] = HEALTH_NONFINITE
+            nonfinite = True
             continue
         if e[i] < 0.0:
-            code[i] = HEALTH_NEGATIVE_ENERGY
+            worst = max(worst, HEALTH_NEGATIVE_ENERGY)
         elif pressure[i] < 0.0:
-            code[i] = HEALTH_NEGATIVE_PRESSURE
+            worst = max(worst, HEALTH_NEGATIVE_PRESSURE)
         dt = np.inf
         if vsig[i] > 0.0:
             dt = h[i] / vsig[i]
         if a2 > 0.0:
             dt = min(dt, np.sqrt(h[i] / np.sqrt(a2)))
-        dt_i[i] = dt
-    worst = HEALTH_OK
-    for i in range(n):
-        if code[i] == HEALTH_NONFINITE:
-            worst = HEALTH_NONFINITE
-            break
-        worst = max(worst, code[i])
-    return courant * dt_i.min(), worst
+        dt_min = min(dt_min, dt)
+    return dt_min, HEALTH_NONFINITE if nonfinite else worst
 
 
 @njit(cache=True)  # O(N): serial (see neighbours.max_relative_displacement)

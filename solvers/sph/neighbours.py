@@ -24,7 +24,7 @@ in a fixed order, so serial and parallel builds are identical.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from solvers.sph.cells import (  # noqa: F401 - re-exported names
     MAX_CELLS_PER_PARTICLE,
@@ -36,6 +36,7 @@ from solvers.sph.cells import (  # noqa: F401 - re-exported names
     grid,
     slab_layout,
 )
+from solvers.sph.parallel import over_ranges
 
 
 @njit(cache=True)
@@ -173,7 +174,6 @@ def _scan_row(i, pos, radius, box_len, periodic, lo, width, ncell, cell_start, m
     return count, ndes
 
 
-@njit(parallel=True, cache=True)
 def build_pair_list(pos, radius, box_lo, box_hi, periodic) -> tuple:
     """Build the CSR pair list (rows ``r_ij < R_i``, designated entries first).
 
@@ -203,29 +203,40 @@ def build_pair_list(pos, radius, box_lo, box_hi, periodic) -> tuple:
     lo, width, ncell, status = grid(pos, radius, box_lo, box_hi, periodic)
     box_len = box_hi - box_lo
     cell_start, members, cell_xyz = bin_particles(pos, lo, width, ncell)
+    scan = (pos, radius, box_len, periodic, lo, width, ncell, cell_start, members, cell_xyz)
     own = np.empty(n, dtype=np.int64)
-    no_out = np.empty(0, dtype=np.int32)
-    count_only = np.int64(-1)  # not the literal -1: _scan_row compiles once
-    for t in prange(n):
-        i = np.int64(t)  # int64, not prange's uint64 (one specialisation)
-        own[i] = _scan_row(i, pos, radius, box_len, periodic, lo, width, ncell,
-                           cell_start, members, cell_xyz, no_out, count_only,
-                           count_only)[0]
-    offsets = np.empty(n + 1, dtype=np.int64)
-    offsets[0] = 0
-    for i in range(n):
-        offsets[i + 1] = offsets[i] + own[i]
+    over_ranges(_count_rows, n, *scan, own)
+    offsets = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(own, out=offsets[1:])
     neighbours = np.empty(offsets[n], dtype=np.int32)
     designated_end = np.empty(n, dtype=np.int64)
-    for t in prange(n):
-        i = np.int64(t)
-        ndes = _scan_row(i, pos, radius, box_len, periodic, lo, width, ncell, cell_start,
-                         members, cell_xyz, neighbours, offsets[i], offsets[i + 1])[1]
-        designated_end[i] = offsets[i] + ndes
+    over_ranges(_fill_rows, n, *scan, offsets, neighbours, designated_end)
     slab_start, slab_members, n_colours = slab_layout(cell_xyz, radius, width, ncell,
                                                       periodic)
     return (offsets, neighbours, designated_end, slab_start, slab_members, n_colours,
             status)
+
+
+@njit(cache=True, nogil=True)
+def _count_rows(pos, radius, box_len, periodic, lo, width, ncell, cell_start, members,
+                cell_xyz, own, start, stop) -> None:
+    """The length of rows ``start .. stop - 1`` of :func:`build_pair_list`."""
+    no_out = np.empty(0, dtype=np.int32)
+    count_only = np.int64(-1)  # not the literal -1: _scan_row compiles once
+    for i in range(start, stop):
+        own[i] = _scan_row(i, pos, radius, box_len, periodic, lo, width, ncell,
+                           cell_start, members, cell_xyz, no_out, count_only,
+                           count_only)[0]
+
+
+@njit(cache=True, nogil=True)
+def _fill_rows(pos, radius, box_len, periodic, lo, width, ncell, cell_start, members,
+               cell_xyz, offsets, neighbours, designated_end, start, stop) -> None:
+    """Rows ``start .. stop - 1`` of :func:`build_pair_list`, designated entries first."""
+    for i in range(start, stop):
+        ndes = _scan_row(i, pos, radius, box_len, periodic, lo, width, ncell, cell_start,
+                         members, cell_xyz, neighbours, offsets[i], offsets[i + 1])[1]
+        designated_end[i] = offsets[i] + ndes
 
 
 @njit(cache=True)
@@ -263,7 +274,7 @@ def brute_force_pair_list(pos, radius, box_lo, box_hi, periodic) -> tuple[np.nda
 
 
 # O(N) per step against O(N x neighbours) for the pair loops: serial, it costs
-# nothing measurable and compiles in a fraction of a parallel region's time.
+# nothing measurable (and one call less to hand to the threads).
 @njit(cache=True)
 def max_relative_displacement(pos, pos_ref, box_lo, box_hi, periodic) -> float:
     """Half the largest change of any pair separation's bound since ``pos_ref``.

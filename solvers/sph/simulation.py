@@ -12,9 +12,10 @@ which formulation runs: the compiled loops take its two flags, and
 Particles are kept in cell order, re-sorted at every pair-list rebuild
 (:mod:`solvers.sph.particle_order`); every public accessor returns arrays in
 the caller's order. Runs of fewer than ``SERIAL_BELOW`` particles use one
-numba thread whatever the thread count (a parallel region costs more than
-it saves there); larger runs time serial and threaded steps now and then and
-keep the faster (:mod:`solvers.sph.threads`).
+numba thread whatever the thread count (handing work to the threads of
+:mod:`solvers.sph.parallel` costs more than it saves there); larger runs time
+serial and threaded steps now and then and keep the faster
+(:mod:`solvers.sph.threads`).
 """
 
 from __future__ import annotations

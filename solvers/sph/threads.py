@@ -13,8 +13,8 @@ from contextlib import contextmanager
 import numba
 
 SERIAL_BELOW = 20_000
-"""Runs with fewer particles always step on one numba thread (a parallel region
-costs more than it saves there)."""
+"""Runs with fewer particles always step on one numba thread (handing a loop to
+the threads costs more than it saves there)."""
 THREAD_TRIAL_STEPS = 3
 THREAD_RECHECK_STEPS = 200
 
