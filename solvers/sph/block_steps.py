@@ -140,7 +140,7 @@ def neighbour_minimum(select, ref, pos, h, support, offsets, neigh, box_lo, box_
         out[i] = big
     for i in range(h.shape[0]):
         for k in range(offsets[i], offsets[i + 1]):
-            j = neigh[k]
+            j = np.uint64(neigh[k])  # as the pair-list scan: separation compiles once
             want_i = select[i] and ref[j] < out[i]
             want_j = select[j] and ref[i] < out[j]
             if not (want_i or want_j):

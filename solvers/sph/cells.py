@@ -183,12 +183,9 @@ def bin_particles(pos, lo, width, ncell) -> tuple[np.ndarray, np.ndarray, np.nda
     cell_xyz = np.empty((n, 3), dtype=np.int64)
     counts = np.zeros(ntot + 1, dtype=np.int64)
     for i in range(n):
-        cx = cell_of(pos[i, 0], lo, width, ncell, 0)
-        cy = cell_of(pos[i, 1], lo, width, ncell, 1)
-        cz = cell_of(pos[i, 2], lo, width, ncell, 2)
-        cell_xyz[i, 0] = cx
-        cell_xyz[i, 1] = cy
-        cell_xyz[i, 2] = cz
+        for a in range(3):  # a loop, not literal axes: cell_of compiles once
+            cell_xyz[i, a] = cell_of(pos[i, a], lo, width, ncell, a)
+        cx, cy, cz = cell_xyz[i, 0], cell_xyz[i, 1], cell_xyz[i, 2]
         counts[(cx * ncell[1] + cy) * ncell[2] + cz + 1] += 1
     for c in range(ntot):
         counts[c + 1] += counts[c]

@@ -62,7 +62,7 @@ def _velocity_derivatives(i, h, rho, pos, vel, mass, offsets, neigh, kid, dim, b
     cy = 0.0
     cz = 0.0
     for k in range(offsets[i], offsets[i + 1]):
-        j = neigh[k]
+        j = np.uint64(neigh[k])  # as the pair-list scan: separation compiles once
         dx, dy, dz, r2 = separation(pos, i, pos, j, box_len, periodic)
         if r2 >= rmax2 or r2 == 0.0:
             continue

@@ -292,14 +292,14 @@ def max_relative_displacement(pos, pos_ref, box_lo, box_hi, periodic) -> float:
     lo = np.full(3, np.inf)
     hi = np.full(3, -np.inf)
     for i in range(n):
-        d = separation(pos, i, pos_ref, i, box_len, periodic)
+        d = separation(pos, i, pos_ref, np.uint64(i), box_len, periodic)  # one signature
         for a in range(3):
             lo[a] = min(lo[a], d[a])
             hi[a] = max(hi[a], d[a])
     centre = 0.5 * (lo + hi)
     d2 = 0.0
     for i in range(n):  # the displacements again rather than an (N, 3) array per step
-        dx, dy, dz, _ = separation(pos, i, pos_ref, i, box_len, periodic)
+        dx, dy, dz, _ = separation(pos, i, pos_ref, np.uint64(i), box_len, periodic)
         d2 = max(d2, (dx - centre[0]) ** 2 + (dy - centre[1]) ** 2 + (dz - centre[2]) ** 2)
     return np.sqrt(d2)
 
