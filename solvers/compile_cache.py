@@ -109,3 +109,44 @@ def configure() -> Path:
         config.CACHE_DIR = str(folder)
     prune(base, name)
     return folder
+
+
+def twin(py_func, suffix: str, replace: dict | None = None, **options):
+    """Compile ``py_func`` with ``options`` under a cache name of its own.
+
+    numba keys its on-disk cache by the function's qualified name, line and
+    bytecode, not by its flags: a serial and a ``parallel=True`` dispatcher
+    of one function share one entry, so the one compiled second loads the
+    first one's machine code from then on (measured: the serial dispatcher
+    of a prange loop ran on two threads, the parallel one on one). The twin
+    is a copy of the function whose qualified name ends in ``suffix``.
+
+    Parameters
+    ----------
+    py_func : function
+        The Python source function (not a dispatcher).
+    suffix : str
+        Appended to its name and qualified name, e.g. ``"_serial"``.
+    replace : dict, optional
+        Global names the twin resolves to other objects (a serial driver
+        loop calling the serial twins of its kernels); the twin reads a copy
+        of the module's globals taken now, so make it after everything it uses.
+    **options
+        ``numba.njit`` options (``cache=True`` for a cached twin).
+
+    Returns
+    -------
+    numba dispatcher
+    """
+    import types
+
+    from numba import njit
+
+    scope = py_func.__globals__ if not replace else {**py_func.__globals__, **replace}
+    clone = types.FunctionType(py_func.__code__, scope,
+                               py_func.__name__ + suffix, py_func.__defaults__,
+                               py_func.__closure__)
+    clone.__qualname__ = py_func.__qualname__ + suffix
+    clone.__module__ = py_func.__module__
+    clone.__doc__ = py_func.__doc__
+    return njit(**options)(clone)

@@ -77,3 +77,70 @@ def test_a_worker_process_finds_the_same_folder(tmp_path):
                          text=True, check=True).stdout.split()
     assert out[0] == "True"
     assert Path(out[1]) == tmp_path / (PREFIX + source_digest())
+
+
+_TWIN_MODULE = '''
+import numpy as np
+from numba import njit, prange
+from solvers.compile_cache import twin
+
+def _fill(a):
+    for i in prange(a.shape[0]):
+        a[i] = 2.0 * i
+
+fill_par = njit(cache=True, parallel=True)(_fill)
+fill_serial = twin(_fill, "_serial", cache=True)
+fill_plain = njit(cache=True)(_fill)  # what the twin replaces: it shares fill_par's entry
+'''
+
+_TWIN_RUN = '''
+import sys, numpy as np
+sys.path.insert(0, sys.argv[1])
+import twinmod as m
+for name in ("fill_par", "fill_serial", "fill_plain"):
+    f = getattr(m, name)
+    a = np.zeros(8)
+    f(a)
+    assert np.array_equal(a, 2.0 * np.arange(8))
+    hits = sum(f.stats.cache_hits.values())
+    print(name, f.py_func.__qualname__, hits, len(f.overloads))
+'''
+
+
+def test_a_twin_has_its_own_cache_entry(tmp_path):
+    """numba keys its disk cache by qualified name, line and bytecode, not flags:
+    a plain dispatcher of the parallel one's function loads the parallel
+    machine code (``fill_plain`` hits at once), the twin compiles its own."""
+    (tmp_path / "twinmod.py").write_text(_TWIN_MODULE)
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"), PYTHONPATH=str(ROOT))
+    run = tmp_path / "run.py"
+    run.write_text(_TWIN_RUN)
+    first = subprocess.run([sys.executable, str(run), str(tmp_path)], env=env, check=True,
+                           capture_output=True, text=True).stdout.split()
+    rows = {first[k]: first[k + 1:k + 4] for k in range(0, len(first), 4)}
+    assert rows["fill_par"][1] == "0"  # compiled, saved
+    assert rows["fill_serial"][0] == "_fill_serial" and rows["fill_serial"][1] == "0"
+    assert rows["fill_plain"][1] == "1"  # the collision the twin avoids
+    indexes = sorted(p.name for p in (tmp_path / "cache").rglob("*.nbi"))
+    assert len(indexes) == 2 and any("_fill_serial" in n for n in indexes), indexes
+
+
+def test_every_parallel_multigrid_kernel_has_a_serial_twin():
+    from solvers.elliptic.multigrid import fmg, kernels2d, kernels3d, stencil2d, stencil3d
+    from solvers.elliptic.relaxation import kernels2d as r2
+    from solvers.elliptic.relaxation import kernels3d as r3
+
+    checked = 0
+    for mod in (kernels2d, kernels3d, stencil2d, stencil3d, fmg):
+        for name, obj in vars(mod).items():
+            if getattr(obj, "targetoptions", {}).get("parallel") and not name.endswith("_par"):
+                serial = getattr(mod, name + "_serial")
+                assert not serial.targetoptions.get("parallel")
+                assert serial.py_func.__qualname__ == obj.py_func.__qualname__ + "_serial"
+                checked += 1
+    assert checked >= 18
+    for mod in (r2, r3):  # the serial loop calls the serial kernels only
+        scope = mod.relax_loop_serial.py_func.__globals__
+        assert scope["jacobi_par"] is mod.jacobi_ser
+        assert scope["red_black_par"] is mod.red_black_ser
+        assert scope["resnorm_sq_par"] is mod.resnorm_sq_ser

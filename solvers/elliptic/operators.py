@@ -39,6 +39,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from ..compile_cache import twin
 from .stencil import active_range, kernel_faces, nbr, st2, st3
 
 # Grids with at least this many points run the parallel kernels (below it the
@@ -115,13 +116,13 @@ def _apply_stencil3d_py(u, S, im, ip, lo, hi, out):
 
 apply_stencil2d = njit(cache=True, parallel=True)(_apply_stencil2d_py)
 apply_stencil3d = njit(cache=True, parallel=True)(_apply_stencil3d_py)
-apply_stencil2d_serial = njit(cache=True)(_apply_stencil2d_py)
-apply_stencil3d_serial = njit(cache=True)(_apply_stencil3d_py)
+apply_stencil2d_serial = twin(_apply_stencil2d_py, "_serial", cache=True)
+apply_stencil3d_serial = twin(_apply_stencil3d_py, "_serial", cache=True)
 
 apply2d = njit(cache=True, parallel=True)(_apply2d_py)
 apply3d = njit(cache=True, parallel=True)(_apply3d_py)
-apply2d_serial = njit(cache=True)(_apply2d_py)
-apply3d_serial = njit(cache=True)(_apply3d_py)
+apply2d_serial = twin(_apply2d_py, "_serial", cache=True)
+apply3d_serial = twin(_apply3d_py, "_serial", cache=True)
 
 
 def apply_operator(problem, u: np.ndarray) -> np.ndarray:

@@ -40,6 +40,7 @@ import numpy as np
 import scipy.fft as sfft
 from numba import njit, prange
 
+from ..compile_cache import twin
 from .common import check_parallel, finish, prepare
 from .grid import GridProblem, SolveResult
 from .operators import PARALLEL_MIN_POINTS
@@ -85,7 +86,7 @@ def _thomas_axis0_py(rhs, lam, ih2, cp):
 
 
 _thomas_par = njit(cache=True, parallel=True)(_thomas_axis0_py)
-_thomas_ser = njit(cache=True)(_thomas_axis0_py)
+_thomas_ser = twin(_thomas_axis0_py, "_serial", cache=True)
 
 
 def lifted_source(problem: GridProblem, f: np.ndarray) -> np.ndarray:

@@ -18,6 +18,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
+from ...compile_cache import twin
+
 _MID = np.array([-1.0, 9.0, 9.0, -1.0]) / 16.0
 _WALL = np.array([5.0, 15.0, -5.0, 1.0]) / 16.0
 
@@ -88,9 +90,15 @@ def cubic_interpolate(coarse_u: np.ndarray, fine, bc: str) -> None:
         out = fine.u if (axis == dim - 1 and bc != "dirichlet") else np.empty(shape)
         pre = int(np.prod(shape[:axis]))
         post = int(np.prod(shape[axis + 1:]))
-        interp_axis(cur.reshape(pre, nc, post), out.reshape(pre, nf, post), idx, w,
-                    fine.par)
+        kern = interp_axis if fine.par else interp_axis_serial
+        kern(cur.reshape(pre, nc, post), out.reshape(pre, nf, post), idx, w, fine.par)
         cur = out
     if bc == "dirichlet":
         inner = (slice(1, -1),) * dim
         fine.u[inner] = cur[inner]
+
+
+# Serial twins (their own cache names: compile_cache.twin) for the calls with
+# ``par`` false: a serial call of the parallel dispatcher still pays the
+# compile time of its parallel regions, about 1 s each.
+interp_axis_serial = twin(interp_axis.py_func, "_serial", cache=True)

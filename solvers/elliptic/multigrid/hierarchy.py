@@ -88,10 +88,12 @@ class StencilLevel(LevelInterface):
         """``sweeps`` multicolour Gauss-Seidel sweeps (``reverse``: the exact
         adjoint order)."""
         if self.dim == 2:  # one call for all sweeps
-            s2.gs9(self.u, self.f, *self._op, bool(reverse), self.par, sweeps)
+            kern = s2.gs9 if self.par else s2.gs9_serial
+            kern(self.u, self.f, *self._op, bool(reverse), self.par, sweeps)
             return
+        kern = s3.gs27 if self.par else s3.gs27_serial
         for _ in range(sweeps):
-            s3.gs27(self.u, self.f, *self._op, bool(reverse), self.par)
+            kern(self.u, self.f, *self._op, bool(reverse), self.par)
 
     def residual(self) -> float:
         """Fill ``r = f - A u``; return ``||r||_2`` over the unknowns."""
@@ -99,7 +101,10 @@ class StencilLevel(LevelInterface):
 
     def residual_of(self, u, f, r) -> float:
         """``r = f - A u`` on the unknowns for any arrays of this grid; ``||r||_2``."""
-        kern = s2.residual9 if self.dim == 2 else s3.residual27
+        if self.par:
+            kern = s2.residual9 if self.dim == 2 else s3.residual27
+        else:
+            kern = s2.residual9_serial if self.dim == 2 else s3.residual27_serial
         return float(np.sqrt(kern(u, f, r, *self._op, self.par)))
 
 
@@ -126,6 +131,7 @@ class Transfer:
         if weights is None:
             weights = [np.ones(n) for n in fine.shape]
         self.par_fine = fine.par
+        self.par_coarse = coarse.par
         # The kernels' arguments after the arrays they act on, built once. P^T
         # gathers fine rows (planes) per coarse row and scatters along the
         # other axes to the parents.
@@ -137,12 +143,18 @@ class Transfer:
 
     def restrict(self, r: np.ndarray, fc: np.ndarray) -> None:
         """``fc = P^T (w r)`` on the coarse unknowns."""
-        kern = s2.restrict if self.dim == 2 else s3.restrict
+        if self.par_coarse:
+            kern = s2.restrict if self.dim == 2 else s3.restrict
+        else:
+            kern = s2.restrict_serial if self.dim == 2 else s3.restrict_serial
         kern(r, fc, *self._restrict)
 
     def prolong(self, ec: np.ndarray, u: np.ndarray, add: bool) -> None:
         """``u += P ec`` (``add``) or ``u = P ec`` on the fine unknowns."""
-        kern = s2.prolong if self.dim == 2 else s3.prolong
+        if self.par_fine:
+            kern = s2.prolong if self.dim == 2 else s3.prolong
+        else:
+            kern = s2.prolong_serial if self.dim == 2 else s3.prolong_serial
         kern(ec, u, *self._prolong, int(add), self.par_fine)
 
 

@@ -30,6 +30,8 @@ The operator is ``(L u)_ij = sum_faces k_face (u_nb - u_ij) / h^2``, the same as
 import numpy as np
 from numba import njit, prange
 
+from ...compile_cache import twin
+
 
 @njit(cache=True)
 def _row_direct(u, f, kx, ky, im, ip, fm, fp, lo, hi, h2, i, colour):
@@ -321,3 +323,12 @@ def prolong2(ec, u, ipc, lo, hi, add, par) -> None:
     else:
         for i in range(lo, hi):
             _prolong_row(ec, u, ipc, lo, hi, add, i)
+
+
+# Serial twins (their own cache names: compile_cache.twin) for the calls with
+# ``par`` false: a serial call of the parallel dispatcher still pays the
+# compile time of its parallel regions, about 1 s each.
+rbgs2_pair_serial = twin(rbgs2_pair.py_func, "_serial", cache=True)
+residual2_serial = twin(residual2.py_func, "_serial", cache=True)
+restrict2_serial = twin(restrict2.py_func, "_serial", cache=True)
+prolong2_serial = twin(prolong2.py_func, "_serial", cache=True)

@@ -15,6 +15,8 @@ residual ``r = f - L u``.
 import numpy as np
 from numba import njit, prange
 
+from ...compile_cache import twin
+
 
 @njit(cache=True)
 def _plane(u, f, kx, ky, kz, im, ip, fm, fp, lo, hi, h2, i, colour, general):
@@ -221,3 +223,12 @@ def prolong3(ec, u, ipc, lo, hi, add, par) -> None:
     else:
         for i in range(lo, hi):
             _prolong_plane(ec, u, ipc, lo, hi, add, i)
+
+
+# Serial twins (their own cache names: compile_cache.twin) for the calls with
+# ``par`` false: a serial call of the parallel dispatcher still pays the
+# compile time of its parallel regions, about 1 s each.
+rbgs3_pair_serial = twin(rbgs3_pair.py_func, "_serial", cache=True)
+residual3_serial = twin(residual3.py_func, "_serial", cache=True)
+restrict3_serial = twin(restrict3.py_func, "_serial", cache=True)
+prolong3_serial = twin(prolong3.py_func, "_serial", cache=True)

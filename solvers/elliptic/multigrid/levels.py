@@ -72,6 +72,8 @@ class LevelInterface:
         if self.smoother == "jacobi":
             omega = JACOBI_OMEGA[self.dim]
             kern = s2.jacobi_update if self.dim == 2 else s3.jacobi_update
+            kern = kern if self.par else (s2.jacobi_update_serial if self.dim == 2
+                                          else s3.jacobi_update_serial)
             bounds = [b for r in self.ranges for b in r]
             for _ in range(sweeps):
                 self.residual()
@@ -223,14 +225,14 @@ class Level(LevelInterface):
         1 black), then the other, each in one pass over memory."""
         nchunk = numba.get_num_threads() if self.par else 1
         if self.dim == 2:  # one call for all sweeps
-            k2.rbgs2_pair(self.u, self.f, *self.faces, self.im, self.ip, self.fm,
-                          self.fp, self.lo, self.hi, self.h2, first, self.general,
-                          nchunk, sweeps)
+            kern = k2.rbgs2_pair if nchunk > 1 else k2.rbgs2_pair_serial
+            kern(self.u, self.f, *self.faces, self.im, self.ip, self.fm, self.fp, self.lo,
+                 self.hi, self.h2, first, self.general, nchunk, sweeps)
             return
+        kern = k3.rbgs3_pair if nchunk > 1 else k3.rbgs3_pair_serial
         for _ in range(sweeps):
-            k3.rbgs3_pair(self.u, self.f, *self.faces, self.im, self.ip, self.fm,
-                          self.fp, self.lo, self.hi, self.h2, first, self.general,
-                          nchunk)
+            kern(self.u, self.f, *self.faces, self.im, self.ip, self.fm, self.fp, self.lo,
+                 self.hi, self.h2, first, self.general, nchunk)
 
     def residual(self) -> float:
         """Fill ``r = f - L u``; return ``||r||_2`` over the unknowns."""
@@ -238,14 +240,20 @@ class Level(LevelInterface):
 
     def residual_of(self, u, f, r) -> float:
         """``r = f - L u`` on the unknowns for any arrays of this grid; ``||r||_2``."""
-        kern = k2.residual2 if self.dim == 2 else k3.residual3
+        if self.par:
+            kern = k2.residual2 if self.dim == 2 else k3.residual3
+        else:
+            kern = k2.residual2_serial if self.dim == 2 else k3.residual3_serial
         s = kern(u, f, r, *self.faces, self.im, self.ip, self.fm, self.fp,
                  self.lo, self.hi, self.ih2, self.general, self.par)
         return float(np.sqrt(s))
 
     def restrict_to(self, coarse: Level, src: np.ndarray, dst: np.ndarray) -> None:
         """Full weighting of ``src`` (this grid) into the unknowns of ``dst``."""
-        kern = k2.restrict2 if self.dim == 2 else k3.restrict3
+        if coarse.par:
+            kern = k2.restrict2 if self.dim == 2 else k3.restrict3
+        else:
+            kern = k2.restrict2_serial if self.dim == 2 else k3.restrict3_serial
         kern(src, dst, self.im, self.ip, coarse.lo, coarse.hi, coarse.par)
 
     def prolong_from(self, coarse: Level, add: bool) -> None:
@@ -253,7 +261,10 @@ class Level(LevelInterface):
 
         The values are added to ``self.u`` when ``add`` is True.
         """
-        kern = k2.prolong2 if self.dim == 2 else k3.prolong3
+        if self.par:
+            kern = k2.prolong2 if self.dim == 2 else k3.prolong3
+        else:
+            kern = k2.prolong2_serial if self.dim == 2 else k3.prolong3_serial
         kern(coarse.u, self.u, coarse.ip, self.lo, self.hi, int(add), self.par)
 
 
@@ -315,6 +326,6 @@ def coarsen_coefficient(fine: Level, k: np.ndarray, nc: int) -> np.ndarray:
         return np.ascontiguousarray(np.stack(per_axis))
     kc = np.ascontiguousarray(k[(slice(None, None, 2),) * dim])  # injection everywhere
     lo, hi = _axis_maps(nc, fine.bc)[:2]
-    kern = k2.restrict2 if dim == 2 else k3.restrict3
+    kern = k2.restrict2_serial if dim == 2 else k3.restrict3_serial
     kern(np.ascontiguousarray(k), kc, fine.im, fine.ip, lo, hi, 0)  # FW on unknowns
     return kc

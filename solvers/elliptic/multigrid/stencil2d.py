@@ -26,6 +26,8 @@ ones elsewhere).
 import numpy as np
 from numba import njit, prange
 
+from ...compile_cache import twin
+
 
 @njit(cache=True, inline="always")
 def _nbsum(u, S, i, j, a, b, c, d):
@@ -409,4 +411,14 @@ def _galerkin_py(S, off, Pw, supx, supbx, supnx, supy, supby, supny, nbx, relx, 
 
 
 galerkin_par = njit(cache=True, parallel=True)(_galerkin_py)
-galerkin_ser = njit(cache=True)(_galerkin_py)
+galerkin_ser = twin(_galerkin_py, "_serial", cache=True)
+
+
+# Serial twins (their own cache names: compile_cache.twin) for the calls with
+# ``par`` false: a serial call of the parallel dispatcher still pays the
+# compile time of its parallel regions, about 1 s each.
+gs9_serial = twin(gs9.py_func, "_serial", cache=True)
+residual9_serial = twin(residual9.py_func, "_serial", cache=True)
+jacobi_update_serial = twin(jacobi_update.py_func, "_serial", cache=True)
+restrict_serial = twin(restrict.py_func, "_serial", cache=True)
+prolong_serial = twin(prolong.py_func, "_serial", cache=True)

@@ -12,6 +12,8 @@ The outer loop runs over i-planes (``par = 1``: all numba threads).
 import numpy as np
 from numba import njit, prange
 
+from ...compile_cache import twin
+
 
 @njit(cache=True, inline="always")
 def _nbsum(u, S, i, j, l, imx, ipx, imy, ipy, imz, ipz):
@@ -331,4 +333,14 @@ def _galerkin_py(S, off, Pw, sx, sbx, snx, sy, sby, sny, sz, sbz, snz, nbx, relx
 
 
 galerkin_par = njit(cache=True, parallel=True)(_galerkin_py)
-galerkin_ser = njit(cache=True)(_galerkin_py)
+galerkin_ser = twin(_galerkin_py, "_serial", cache=True)
+
+
+# Serial twins (their own cache names: compile_cache.twin) for the calls with
+# ``par`` false: a serial call of the parallel dispatcher still pays the
+# compile time of its parallel regions, about 1 s each.
+gs27_serial = twin(gs27.py_func, "_serial", cache=True)
+residual27_serial = twin(residual27.py_func, "_serial", cache=True)
+jacobi_update_serial = twin(jacobi_update.py_func, "_serial", cache=True)
+restrict_serial = twin(restrict.py_func, "_serial", cache=True)
+prolong_serial = twin(prolong.py_func, "_serial", cache=True)

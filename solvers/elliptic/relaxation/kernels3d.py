@@ -13,6 +13,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from ...compile_cache import twin
 from ..progress import progress
 from ..stencil import active_range, nbr, st3
 
@@ -111,11 +112,11 @@ def _resnorm_sq_py(u, f, kf, has_k, bc, h, rowss):
 
 
 jacobi_par = njit(cache=True, parallel=True)(_jacobi_py)
-jacobi_ser = njit(cache=True)(_jacobi_py)
+jacobi_ser = twin(_jacobi_py, "_serial", cache=True)
 red_black_par = njit(cache=True, parallel=True)(_red_black_py)
-red_black_ser = njit(cache=True)(_red_black_py)
+red_black_ser = twin(_red_black_py, "_serial", cache=True)
 resnorm_sq_par = njit(cache=True, parallel=True)(_resnorm_sq_py)
-resnorm_sq_ser = njit(cache=True)(_resnorm_sq_py)
+resnorm_sq_ser = twin(_resnorm_sq_py, "_serial", cache=True)
 
 
 @njit(cache=True)
@@ -173,3 +174,11 @@ def relax_loop(method, u, work, f, kf, has_k, bc, h, omega, rule, atol, thr,
             status = 1
             break
     return it, status, method == 0 and it % 2 == 1
+
+
+# The loop for serial runs: the same source with every parallel kernel name
+# bound to its serial twin, so that a serial run never compiles a parallel
+# region (about 1 s of compile time each).
+relax_loop_serial = twin(relax_loop.py_func, "_serial", cache=True,
+                         replace={"jacobi_par": jacobi_ser, "red_black_par": red_black_ser,
+                                  "resnorm_sq_par": resnorm_sq_ser})

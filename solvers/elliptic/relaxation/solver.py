@@ -158,7 +158,8 @@ def _relax(name, problem, rule, x0, omega, remove_mean, parallel):
     par = (problem.f.size >= PARALLEL_MIN_POINTS) if parallel is None else parallel
     work = u.copy() if name == "jacobi" else u[:1].copy()
     hist = np.zeros(rule.maxiter + 1)
-    loop = kernels2d.relax_loop if problem.dim == 2 else kernels3d.relax_loop
+    kernels = kernels2d if problem.dim == 2 else kernels3d
+    loop = kernels.relax_loop if par else kernels.relax_loop_serial
     it, code, in_work = loop(METHOD_FLAGS[name], u, work, f, kf, has_k,
                              problem.bc_code, problem.h, float(omega), rule.code,
                              rule.atol, thr, rule.maxiter, hist, par, *mon.kernel_args())
