@@ -259,3 +259,21 @@ def rates_of(evolve_entropy, gamma, mass, rho, du_thermo, du_visc) -> tuple[floa
     if evolve_entropy:
         return (gamma - 1.0) * rho ** (1.0 - gamma) * du_visc / mass, du
     return du, du
+
+
+def entropy_rate_density(gamma, y, e, rho, out) -> np.ndarray:
+    """Pressure-entropy's rho_bar = y / A^(1/g) into ``out``; returns ``out``.
+
+    A cold particle (A = 0, or not finite) has y / A^(1/g) = 0/0; its limit
+    for a locally uniform A is rho, which it takes (a pressureless collision
+    heats from A = 0).
+    """
+    over_ranges(_entropy_rate_density, out.shape[0], gamma, y, e, rho, out)
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _entropy_rate_density(gamma, y, e, rho, out, start, stop) -> None:
+    inv = 1.0 / gamma
+    for i in range(start, stop):
+        out[i] = y[i] / e[i] ** inv if e[i] > 0.0 else rho[i]

@@ -26,7 +26,11 @@ from solvers.sph import density as _density
 from solvers.sph.cells import cell_order
 from solvers.sph.conductivity import DECAY, laplacian_u, update_alpha_u
 from solvers.sph.forces import compute_forces
-from solvers.sph.formulations import evolved_from_internal_energy, particle_weights
+from solvers.sph.formulations import (
+    entropy_rate_density,
+    evolved_from_internal_energy,
+    particle_weights,
+)
 from solvers.sph.integrator import (
     HEALTH_NEGATIVE_ENERGY,
     HEALTH_NEGATIVE_PRESSURE,
@@ -276,13 +280,7 @@ class SPHSimulation(ParticleOrder, ThreadChoice):
         """
         if not self._rho_bar.size:
             return self._rho
-        # A cold particle (A = 0) has y / A^(1/g) = 0/0; its limit for a locally
-        # uniform A is rho, which it takes (a pressureless collision heats from A = 0).
-        cold = ~(e_state > 0.0)
-        np.divide(self._y, np.where(cold, 1.0, e_state) ** (1.0 / self.gamma),
-                  out=self._rho_bar)
-        self._rho_bar[cold] = self._rho[cold]
-        return self._rho_bar
+        return entropy_rate_density(self.gamma, self._y, e_state, self._rho, self._rho_bar)
 
     def _end(self, half_dt: float, e_state: np.ndarray) -> None:
         end_step(half_dt, self.evolve_entropy, self.gamma, self._mass,
