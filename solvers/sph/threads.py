@@ -12,9 +12,12 @@ from contextlib import contextmanager
 
 import numba
 
-SERIAL_BELOW = 20_000
+SERIAL_BELOW = 4_000
 """Runs with fewer particles always step on one numba thread (handing a loop to
-the threads costs more than it saves there)."""
+the threads costs more than it saves there). Measured with the thread pool on
+the 2-core AMD machine (cubic spline, eta 1.2, wall time serial / 2 threads):
+0.81 at 576 particles and 1.09 at 1024 in 2-d, 0.71 at 1000 and 1.33 at 4000
+in 1-d, 1.29 at 1000 in 3-d; above it the stepper's trials choose."""
 THREAD_TRIAL_STEPS = 3
 THREAD_RECHECK_STEPS = 200
 
