@@ -122,12 +122,22 @@ def _cell_gap(offset, inside, width, cull):
 
 @njit(cache=True)
 def _scan_row(i, pos, radius, box_len, periodic, lo, width, ncell, cell_start, members,
-              cell_xyz, out, start, end):
+              cell_xyz, row, length):
     """Neighbours j of ``i`` with r_ij < radius_i (i's own search).
 
-    When ``start >= 0`` the designated ones (``i < j`` or ``r_ij >= R_j``)
-    are written forwards from ``out[start]`` and the others backwards from
-    ``out[end - 1]``. Returns (count, designated count).
+    When ``length >= 0`` (the row's length, from a counting scan) the
+    designated ones (``i < j`` or ``r_ij >= R_j``) are written forwards from
+    ``row[0]`` and the others backwards from ``row[length - 1]``. Returns
+    (count, designated count).
+
+    Cells are visited x-major as they are numbered; along the innermost axis
+    with more than one cell, the cells within reach are consecutive in the
+    cell numbering (one run, two where a periodic axis wraps), so their
+    members are one contiguous range of ``members``: one loop per run
+    instead of one per cell (cells hold 2-4 particles here). Cells wholly
+    outside the sphere of radius ri are skipped (not along an axis scanned
+    in full, where offsets wrap and do not measure distance); along the run
+    they can only be at its ends.
     """
     count = 0
     ndes = 0
@@ -136,41 +146,64 @@ def _scan_row(i, pos, radius, box_len, periodic, lo, width, ncell, cell_start, m
     ox0, nx = _scan_range(cell_xyz[i, 0], int(np.ceil(ri / width[0])), ncell[0], periodic[0])
     oy0, ny = _scan_range(cell_xyz[i, 1], int(np.ceil(ri / width[1])), ncell[1], periodic[1])
     oz0, nz = _scan_range(cell_xyz[i, 2], int(np.ceil(ri / width[2])), ncell[2], periodic[2])
-    # Cells wholly outside the sphere of radius ri are skipped (not along an
-    # axis scanned in full, where offsets wrap and do not measure distance).
     cull_x = nx < ncell[0] or not periodic[0]
     cull_y = ny < ncell[1] or not periodic[1]
     cull_z = nz < ncell[2] or not periodic[2]
     in_x = pos[i, 0] - lo[0] - cell_xyz[i, 0] * width[0]
     in_y = pos[i, 1] - lo[1] - cell_xyz[i, 1] * width[1]
     in_z = pos[i, 2] - lo[2] - cell_xyz[i, 2] * width[2]
-    for kx in range(nx):
-        gx = _cell_gap(ox0 + kx, in_x, width[0], cull_x)
-        cx = _wrap(cell_xyz[i, 0] + ox0 + kx, ncell[0])
-        for ky in range(ny):
-            gxy = gx * gx + _cell_gap(oy0 + ky, in_y, width[1], cull_y) ** 2
+    # The run axis r: the innermost with more than one cell.
+    r = 2 if ncell[2] > 1 else (1 if ncell[1] > 1 else 0)
+    ro0 = oz0 if r == 2 else (oy0 if r == 1 else ox0)
+    rn = nz if r == 2 else (ny if r == 1 else nx)
+    r_in = in_z if r == 2 else (in_y if r == 1 else in_x)
+    r_cull = cull_z if r == 2 else (cull_y if r == 1 else cull_x)
+    r_cell = cell_xyz[i, r]
+    r_count = ncell[r]
+    r_width = width[r]
+    for kx in range(nx if r > 0 else 1):
+        gx = _cell_gap(ox0 + kx, in_x, width[0], cull_x) if r > 0 else 0.0
+        cx = _wrap(cell_xyz[i, 0] + ox0 + kx, ncell[0]) if r > 0 else 0
+        for ky in range(ny if r > 1 else 1):
+            gy = _cell_gap(oy0 + ky, in_y, width[1], cull_y) if r > 1 else 0.0
+            gxy = gx * gx + gy * gy
             if gxy >= ri2:
                 continue
-            cxy = (cx * ncell[1] + _wrap(cell_xyz[i, 1] + oy0 + ky, ncell[1])) * ncell[2]
-            for kz in range(nz):
-                if gxy + _cell_gap(oz0 + kz, in_z, width[2], cull_z) ** 2 >= ri2:
-                    continue
-                c = cxy + _wrap(cell_xyz[i, 2] + oz0 + kz, ncell[2])
-                for k in range(cell_start[c], cell_start[c + 1]):
+            cy = _wrap(cell_xyz[i, 1] + oy0 + ky, ncell[1]) if r > 1 else 0
+            base = (cx * ncell[1] + cy) * ncell[2]
+            # Offsets ro0 + a .. ro0 + b of the run within reach.
+            a = 0
+            while a < rn and gxy + _cell_gap(ro0 + a, r_in, r_width, r_cull) ** 2 >= ri2:
+                a += 1
+            b = rn - 1
+            while b > a and gxy + _cell_gap(ro0 + b, r_in, r_width, r_cull) ** 2 >= ri2:
+                b -= 1
+            if a > b:
+                continue
+            first = r_cell + ro0 + a
+            last = r_cell + ro0 + b
+            # At most two segments of cell coordinates, in scan order.
+            seg0 = _wrap(first, r_count)
+            split = first < 0 <= last or first < r_count <= last
+            end0 = r_count - 1 if split else _wrap(last, r_count)
+            for part in range(2 if split else 1):
+                s0 = seg0 if part == 0 else 0
+                s1 = end0 if part == 0 else _wrap(last, r_count)
+                for k in range(cell_start[base + s0], cell_start[base + s1 + 1]):
                     j = members[k]
-                    if j == i:
-                        continue
                     ju = np.uint64(j)  # unsigned: numba skips its negative-index test
                     r2 = separation(pos, i, pos, ju, box_len, periodic)[3]
-                    if r2 < ri2:
-                        designated = i < j or r2 >= radius[ju] * radius[ju]
-                        if start >= 0:
-                            if designated:
-                                out[start + ndes] = j
-                            else:
-                                out[end - 1 - (count - ndes)] = j
+                    inside = (r2 < ri2) & (j != i)
+                    if length < 0:
+                        count += inside
+                    elif inside:
+                        rj = radius[ju]
+                        if i < j or r2 >= rj * rj:
+                            row[ndes] = j
+                            ndes += 1
+                        else:
+                            row[length - 1 - (count - ndes)] = j
                         count += 1
-                        ndes += designated
     return count, ndes
 
 
@@ -225,18 +258,25 @@ def _count_rows(pos, radius, box_len, periodic, lo, width, ncell, cell_start, me
     count_only = np.int64(-1)  # not the literal -1: _scan_row compiles once
     for i in range(start, stop):
         own[i] = _scan_row(i, pos, radius, box_len, periodic, lo, width, ncell,
-                           cell_start, members, cell_xyz, no_out, count_only,
-                           count_only)[0]
+                           cell_start, members, cell_xyz, no_out, count_only)[0]
 
 
 @njit(cache=True, nogil=True)
 def _fill_rows(pos, radius, box_len, periodic, lo, width, ncell, cell_start, members,
                cell_xyz, offsets, neighbours, designated_end, start, stop) -> None:
     """Rows ``start .. stop - 1`` of :func:`build_pair_list`, designated entries first."""
+    longest = 0
     for i in range(start, stop):
+        longest = max(longest, offsets[i + 1] - offsets[i])
+    row = np.empty(longest + 1, dtype=np.int32)  # a row and the slot for misses
+    for i in range(start, stop):
+        a = offsets[i]
+        length = offsets[i + 1] - a
         ndes = _scan_row(i, pos, radius, box_len, periodic, lo, width, ncell, cell_start,
-                         members, cell_xyz, neighbours, offsets[i], offsets[i + 1])[1]
-        designated_end[i] = offsets[i] + ndes
+                         members, cell_xyz, row, length)[1]
+        for m in range(length):
+            neighbours[a + m] = row[m]
+        designated_end[i] = a + ndes
 
 
 @njit(cache=True)
