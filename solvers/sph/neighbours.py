@@ -265,17 +265,11 @@ def _count_rows(pos, radius, box_len, periodic, lo, width, ncell, cell_start, me
 def _fill_rows(pos, radius, box_len, periodic, lo, width, ncell, cell_start, members,
                cell_xyz, offsets, neighbours, designated_end, start, stop) -> None:
     """Rows ``start .. stop - 1`` of :func:`build_pair_list`, designated entries first."""
-    longest = 0
-    for i in range(start, stop):
-        longest = max(longest, offsets[i + 1] - offsets[i])
-    row = np.empty(longest + 1, dtype=np.int32)  # a row and the slot for misses
     for i in range(start, stop):
         a = offsets[i]
         length = offsets[i + 1] - a
         ndes = _scan_row(i, pos, radius, box_len, periodic, lo, width, ncell, cell_start,
-                         members, cell_xyz, row, length)[1]
-        for m in range(length):
-            neighbours[a + m] = row[m]
+                         members, cell_xyz, neighbours[a:a + length], length)[1]
         designated_end[i] = a + ndes
 
 
