@@ -150,3 +150,20 @@ def twin(py_func, suffix: str, replace: dict | None = None, **options):
     clone.__module__ = py_func.__module__
     clone.__doc__ = py_func.__doc__
     return njit(**options)(clone)
+
+
+_SERIAL_TWINS: dict = {}  # parallel dispatcher -> its serial twin, filled at import
+
+
+def serial_twin(dispatcher):
+    """The serial twin (:func:`twin`, suffix ``_serial``) of a ``parallel=True``
+    dispatcher whose calls take a ``par`` flag, registered for :func:`for_call`."""
+    serial = twin(dispatcher.py_func, "_serial", cache=True)
+    _SERIAL_TWINS[dispatcher] = serial
+    return serial
+
+
+def for_call(dispatcher, par) -> object:
+    """``dispatcher`` for a parallel call, its :func:`serial_twin` for a serial one
+    (a serial call of the parallel dispatcher would compile its parallel regions)."""
+    return dispatcher if par else _SERIAL_TWINS[dispatcher]

@@ -4,7 +4,7 @@
 database, bounded examples); locally the ``dev`` profile explores more.
 
 The compiled loops run on one numba thread in the test process: on a 2-core
-machine shared with other work, every parallel region can wait a scheduler
+machine shared with other work, every loop handed to threads can wait a scheduler
 time slice for a
 descheduled worker (measured: a 36-particle rate evaluation took 0.25 s with
 two threads and 0.4 ms with one). The serial/parallel identity tests set two
@@ -16,6 +16,8 @@ import os
 import numba
 import pytest
 from hypothesis import HealthCheck, settings
+
+from tests.threads import numba_threads
 
 # Not through NUMBA_NUM_THREADS: numba re-reads its configuration when it
 # compiles and refuses a changed thread count once threads are running.
@@ -48,12 +50,8 @@ def one_numba_thread():
     The session already runs on one thread; a test that changes the count
     (``tests/sph/test_parallel.py``) restores it, and this fixture makes a
     test's serial assumption explicit. On a loaded 2-core machine every
-    parallel region with 2 threads waits for a descheduled worker (measured:
+    loop handed to 2 threads waits for a descheduled worker (measured:
     ~0.25 s per ``rates()`` call for 36 particles, against 0.4 ms serially).
     """
-    before = numba.get_num_threads()
-    numba.set_num_threads(1)
-    try:
+    with numba_threads(1):
         yield
-    finally:
-        numba.set_num_threads(before)

@@ -126,6 +126,7 @@ def test_a_twin_has_its_own_cache_entry(tmp_path):
 
 
 def test_every_parallel_multigrid_kernel_has_a_serial_twin():
+    from solvers.compile_cache import for_call
     from solvers.elliptic.multigrid import fmg, kernels2d, kernels3d, stencil2d, stencil3d
     from solvers.elliptic.relaxation import kernels2d as r2
     from solvers.elliptic.relaxation import kernels3d as r3
@@ -137,6 +138,7 @@ def test_every_parallel_multigrid_kernel_has_a_serial_twin():
                 serial = getattr(mod, name + "_serial")
                 assert not serial.targetoptions.get("parallel")
                 assert serial.py_func.__qualname__ == obj.py_func.__qualname__ + "_serial"
+                assert for_call(obj, False) is serial and for_call(obj, True) is obj
                 checked += 1
     assert checked >= 18
     for mod in (r2, r3):  # the serial loop calls the serial kernels only

@@ -98,13 +98,14 @@ def compute_forces(pos, vel, mass, xw, rho, h, q_factor, c_corr, f_gradh,
                  u_spec, pressure, alpha_u, use_conductivity, acc, du_thermo, du_visc,
                  drho_dt, vsig_max)
     if numba.get_num_threads() == 1:  # one compiled call (each call costs ~10 us)
-        _slab_forces(*pair_args, 0, True, 0, 0)
+        _slab_forces(*pair_args, -1, 0, True, 0, 0)
         return
     over_ranges(_clear, n, sound_speed, acc, du_thermo, du_visc, drho_dt, vsig_max)
     n_slabs = slab_start.shape[0] - 1
+    width = longest_row(offsets)  # once, not in every call of every colour
     for colour in range(n_colours):  # the slabs of one colour write disjoint particles
         over_ranges(_slab_forces, (n_slabs - colour + n_colours - 1) // n_colours,
-                    *pair_args, colour, False)
+                    *pair_args, width, colour, False)
     over_ranges(_finish, n, mass, f_gradh, sound_speed, active, acc, du_thermo, du_visc,
                 drho_dt, vsig_max)
 
@@ -126,12 +127,13 @@ def _slab_forces(pos, vel, mass, xw, rho, h, q_factor, c_corr, f_gradh, sound_sp
                  balsara, active, offsets, designated_end, neigh, slab_start, slab_members,
                  n_colours, kid, dim, box_lo, box_hi, periodic, alpha, beta, use_viscosity,
                  u_spec, pressure, alpha_u, use_conductivity, acc, du_thermo, du_visc,
-                 drho_dt, vsig_max, colour, whole, t_start, t_stop) -> None:
+                 drho_dt, vsig_max, width, colour, whole, t_start, t_stop) -> None:
     """The pair terms of the rows of slabs ``colour + t * n_colours`` for ``t`` in
     ``t_start .. t_stop - 1`` (module notes), added to both particles of each pair.
 
-    ``whole``: the entire pass instead, serially (clear, every slab in colour
-    order, finish): the same operations in the same order as the threaded pass.
+    ``width`` is the longest row of the list (< 0: found here). ``whole``: the
+    entire pass instead, serially (clear, every slab in colour order, finish):
+    the same operations in the same order as the threaded pass.
     """
     n = pos.shape[0]
     n_slabs = slab_start.shape[0] - 1
@@ -141,7 +143,8 @@ def _slab_forces(pos, vel, mass, xw, rho, h, q_factor, c_corr, f_gradh, sound_sp
     support = kernel_support(kid)
     lx, ly, lz = box_len[0], box_len[1], box_len[2]
     half_x, half_y, half_z = half_periods(box_len, periodic)
-    width = longest_row(offsets)
+    if width < 0:
+        width = longest_row(offsets)
     for c in range(n_colours if whole else 1):
         col = c if whole else colour
         t_lo = 0 if whole else t_start

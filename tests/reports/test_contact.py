@@ -18,6 +18,7 @@ from problems.diagnostics import (
     threshold_shape,
 )
 from solvers.sph import simulation as sim_mod
+from tests.threads import numba_threads
 
 NAMED_STATUSES = {sim_mod.OK, sim_mod.NAN, sim_mod.NEGATIVE_PRESSURE, sim_mod.NEGATIVE_ENERGY,
                   sim_mod.TIMESTEP_COLLAPSE, sim_mod.H_FAILURE, sim_mod.BOX_TOO_SMALL,
@@ -163,22 +164,17 @@ SMALL = {"resolution": 12, "kernel": "cubic-spline", "eta": 1.2, "scan_resolutio
 @pytest.fixture(scope="module")
 def short_study(tmp_path_factory):
     """Every scene x variant, briefly, plus the lattice cases, run once into a store."""
-    import numba
 
     from reports.contact import ContactStudy
     from reports.store.store import ResultStore
     from reports.studies import run_studies
 
-    before = numba.get_num_threads()
-    numba.set_num_threads(1)
-    try:
+    with numba_threads(1):
         out = tmp_path_factory.mktemp("contact")
         study = ContactStudy(t_end=SHORT, convergence=False, **SMALL)
         store = ResultStore(out / "store")
         summary, [(_, cases)] = run_studies([study], store, workers=1, progress=False)
         text = study.section(cases, out)
-    finally:
-        numba.set_num_threads(before)
     return study, store, cases, out, text
 
 

@@ -23,6 +23,7 @@ from solvers.sph.formulations import FORMULATIONS
 from solvers.sph.scheme import SchemeConfig
 from solvers.sph.simulation import OK, SPHSimulation
 from tests.sph.helpers import Scene, lattice, make_particle_set, scenes
+from tests.threads import numba_threads
 
 FORMS = sorted(FORMULATIONS)
 
@@ -35,9 +36,7 @@ FIELDS = ("h", "rho", "drho_dh", "y", "dy_dh", "nngb", "hstatus", "pressure",
 
 
 def _run(threads, pset, scheme, gamma, steps, choice="threads"):
-    before = numba.get_num_threads()
-    numba.set_num_threads(threads)
-    try:
+    with numba_threads(threads):
         sim = SPHSimulation(pset, scheme, gamma)
         sim.serial_below = 0  # two threads even for a small scene ...
         sim.thread_choice = choice  # ... and no serial trial steps (unless "auto")
@@ -50,8 +49,6 @@ def _run(threads, pset, scheme, gamma, steps, choice="threads"):
                        dt=np.array(sim.dt), order=sim._order.copy(),
                        slabs=np.array(sim.slab_start.size - 1))
         return out
-    finally:
-        numba.set_num_threads(before)
 
 
 def assert_serial_equals_parallel(scene, formulation, steps=0, **scheme_kw):

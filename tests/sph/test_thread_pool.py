@@ -14,6 +14,7 @@ from solvers.sph.integrator import (
     health_and_timestep,
 )
 from solvers.sph.parallel import over_ranges
+from tests.threads import numba_threads
 
 pytestmark = pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2,
                                 reason="needs at least 2 numba threads")
@@ -21,12 +22,8 @@ pytestmark = pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2,
 
 @pytest.fixture
 def two_threads():
-    before = numba.get_num_threads()
-    numba.set_num_threads(2)
-    try:
+    with numba_threads(2):
         yield
-    finally:
-        numba.set_num_threads(before)
 
 
 def _mark(out, start, stop):
@@ -45,12 +42,8 @@ def test_ranges_cover_every_item_once_in_order(n, two_threads):
 
 
 def test_one_thread_is_one_call():
-    before = numba.get_num_threads()
-    numba.set_num_threads(1)
-    try:
+    with numba_threads(1):
         assert over_ranges(_mark, 10, np.zeros(10, dtype=np.int64)) == [(0, 10)]
-    finally:
-        numba.set_num_threads(before)
 
 
 def _fail_late(start, stop):
@@ -76,9 +69,7 @@ def _state(n):
 
 @pytest.mark.parametrize("threads", [1, 2])
 def test_health_and_timestep_reduces_across_ranges(threads):
-    before = numba.get_num_threads()
-    numba.set_num_threads(threads)
-    try:
+    with numba_threads(threads):
         n = 101
         active, vsig, h, acc, e, p = _state(n)
         dt, code = health_and_timestep(active, vsig, h, acc, e, p, 0.3)
@@ -89,5 +80,3 @@ def test_health_and_timestep_reduces_across_ranges(threads):
         assert health_and_timestep(active, vsig, h, acc, e, p, 0.3)[1] == HEALTH_NEGATIVE_ENERGY
         p[n - 2] = np.nan  # last range: a non-finite state outranks it
         assert health_and_timestep(active, vsig, h, acc, e, p, 0.3)[1] == HEALTH_NONFINITE
-    finally:
-        numba.set_num_threads(before)

@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from ...compile_cache import twin
+from ...compile_cache import for_call, serial_twin
 
 _MID = np.array([-1.0, 9.0, 9.0, -1.0]) / 16.0
 _WALL = np.array([5.0, 15.0, -5.0, 1.0]) / 16.0
@@ -90,8 +90,8 @@ def cubic_interpolate(coarse_u: np.ndarray, fine, bc: str) -> None:
         out = fine.u if (axis == dim - 1 and bc != "dirichlet") else np.empty(shape)
         pre = int(np.prod(shape[:axis]))
         post = int(np.prod(shape[axis + 1:]))
-        kern = interp_axis if fine.par else interp_axis_serial
-        kern(cur.reshape(pre, nc, post), out.reshape(pre, nf, post), idx, w, fine.par)
+        for_call(interp_axis, fine.par)(cur.reshape(pre, nc, post),
+                                        out.reshape(pre, nf, post), idx, w, fine.par)
         cur = out
     if bc == "dirichlet":
         inner = (slice(1, -1),) * dim
@@ -101,4 +101,4 @@ def cubic_interpolate(coarse_u: np.ndarray, fine, bc: str) -> None:
 # Serial twins (their own cache names: compile_cache.twin) for the calls with
 # ``par`` false: a serial call of the parallel dispatcher still pays the
 # compile time of its parallel regions, about 1 s each.
-interp_axis_serial = twin(interp_axis.py_func, "_serial", cache=True)
+interp_axis_serial = serial_twin(interp_axis)

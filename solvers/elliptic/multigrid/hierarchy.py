@@ -30,6 +30,7 @@ import numba
 import numpy as np
 from numba import njit
 
+from ...compile_cache import for_call
 from ..grid import GridProblem
 from . import galerkin as g
 from . import stencil2d as s2
@@ -88,10 +89,9 @@ class StencilLevel(LevelInterface):
         """``sweeps`` multicolour Gauss-Seidel sweeps (``reverse``: the exact
         adjoint order)."""
         if self.dim == 2:  # one call for all sweeps
-            kern = s2.gs9 if self.par else s2.gs9_serial
-            kern(self.u, self.f, *self._op, bool(reverse), self.par, sweeps)
+            for_call(s2.gs9, self.par)(self.u, self.f, *self._op, bool(reverse), self.par, sweeps)
             return
-        kern = s3.gs27 if self.par else s3.gs27_serial
+        kern = for_call(s3.gs27, self.par)
         for _ in range(sweeps):
             kern(self.u, self.f, *self._op, bool(reverse), self.par)
 
@@ -101,10 +101,7 @@ class StencilLevel(LevelInterface):
 
     def residual_of(self, u, f, r) -> float:
         """``r = f - A u`` on the unknowns for any arrays of this grid; ``||r||_2``."""
-        if self.par:
-            kern = s2.residual9 if self.dim == 2 else s3.residual27
-        else:
-            kern = s2.residual9_serial if self.dim == 2 else s3.residual27_serial
+        kern = for_call(s2.residual9 if self.dim == 2 else s3.residual27, self.par)
         return float(np.sqrt(kern(u, f, r, *self._op, self.par)))
 
 
@@ -143,18 +140,12 @@ class Transfer:
 
     def restrict(self, r: np.ndarray, fc: np.ndarray) -> None:
         """``fc = P^T (w r)`` on the coarse unknowns."""
-        if self.par_coarse:
-            kern = s2.restrict if self.dim == 2 else s3.restrict
-        else:
-            kern = s2.restrict_serial if self.dim == 2 else s3.restrict_serial
+        kern = for_call(s2.restrict if self.dim == 2 else s3.restrict, self.par_coarse)
         kern(r, fc, *self._restrict)
 
     def prolong(self, ec: np.ndarray, u: np.ndarray, add: bool) -> None:
         """``u += P ec`` (``add``) or ``u = P ec`` on the fine unknowns."""
-        if self.par_fine:
-            kern = s2.prolong if self.dim == 2 else s3.prolong
-        else:
-            kern = s2.prolong_serial if self.dim == 2 else s3.prolong_serial
+        kern = for_call(s2.prolong if self.dim == 2 else s3.prolong, self.par_fine)
         kern(ec, u, *self._prolong, int(add), self.par_fine)
 
 

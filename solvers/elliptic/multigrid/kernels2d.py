@@ -30,7 +30,7 @@ The operator is ``(L u)_ij = sum_faces k_face (u_nb - u_ij) / h^2``, the same as
 import numpy as np
 from numba import njit, prange
 
-from ...compile_cache import twin
+from ...compile_cache import serial_twin
 
 
 @njit(cache=True)
@@ -328,7 +328,7 @@ def prolong2(ec, u, ipc, lo, hi, add, par) -> None:
 # Serial twins (their own cache names: compile_cache.twin) for the calls with
 # ``par`` false: a serial call of the parallel dispatcher still pays the
 # compile time of its parallel regions, about 1 s each.
-rbgs2_pair_serial = twin(rbgs2_pair.py_func, "_serial", cache=True)
-residual2_serial = twin(residual2.py_func, "_serial", cache=True)
-restrict2_serial = twin(restrict2.py_func, "_serial", cache=True)
-prolong2_serial = twin(prolong2.py_func, "_serial", cache=True)
+rbgs2_pair_serial = serial_twin(rbgs2_pair)
+residual2_serial = serial_twin(residual2)
+restrict2_serial = serial_twin(restrict2)
+prolong2_serial = serial_twin(prolong2)

@@ -15,7 +15,7 @@ residual ``r = f - L u``.
 import numpy as np
 from numba import njit, prange
 
-from ...compile_cache import twin
+from ...compile_cache import serial_twin
 
 
 @njit(cache=True)
@@ -228,7 +228,7 @@ def prolong3(ec, u, ipc, lo, hi, add, par) -> None:
 # Serial twins (their own cache names: compile_cache.twin) for the calls with
 # ``par`` false: a serial call of the parallel dispatcher still pays the
 # compile time of its parallel regions, about 1 s each.
-rbgs3_pair_serial = twin(rbgs3_pair.py_func, "_serial", cache=True)
-residual3_serial = twin(residual3.py_func, "_serial", cache=True)
-restrict3_serial = twin(restrict3.py_func, "_serial", cache=True)
-prolong3_serial = twin(prolong3.py_func, "_serial", cache=True)
+rbgs3_pair_serial = serial_twin(rbgs3_pair)
+residual3_serial = serial_twin(residual3)
+restrict3_serial = serial_twin(restrict3)
+prolong3_serial = serial_twin(prolong3)

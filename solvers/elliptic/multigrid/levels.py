@@ -17,6 +17,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from ...compile_cache import for_call
 from ..grid import GridProblem
 from . import kernels2d as k2
 from . import kernels3d as k3
@@ -71,9 +72,8 @@ class LevelInterface:
             return
         if self.smoother == "jacobi":
             omega = JACOBI_OMEGA[self.dim]
-            kern = s2.jacobi_update if self.dim == 2 else s3.jacobi_update
-            kern = kern if self.par else (s2.jacobi_update_serial if self.dim == 2
-                                          else s3.jacobi_update_serial)
+            kern = for_call(s2.jacobi_update if self.dim == 2 else s3.jacobi_update,
+                            self.par)
             bounds = [b for r in self.ranges for b in r]
             for _ in range(sweeps):
                 self.residual()
@@ -225,11 +225,11 @@ class Level(LevelInterface):
         1 black), then the other, each in one pass over memory."""
         nchunk = numba.get_num_threads() if self.par else 1
         if self.dim == 2:  # one call for all sweeps
-            kern = k2.rbgs2_pair if nchunk > 1 else k2.rbgs2_pair_serial
+            kern = for_call(k2.rbgs2_pair, nchunk > 1)
             kern(self.u, self.f, *self.faces, self.im, self.ip, self.fm, self.fp, self.lo,
                  self.hi, self.h2, first, self.general, nchunk, sweeps)
             return
-        kern = k3.rbgs3_pair if nchunk > 1 else k3.rbgs3_pair_serial
+        kern = for_call(k3.rbgs3_pair, nchunk > 1)
         for _ in range(sweeps):
             kern(self.u, self.f, *self.faces, self.im, self.ip, self.fm, self.fp, self.lo,
                  self.hi, self.h2, first, self.general, nchunk)
@@ -240,20 +240,14 @@ class Level(LevelInterface):
 
     def residual_of(self, u, f, r) -> float:
         """``r = f - L u`` on the unknowns for any arrays of this grid; ``||r||_2``."""
-        if self.par:
-            kern = k2.residual2 if self.dim == 2 else k3.residual3
-        else:
-            kern = k2.residual2_serial if self.dim == 2 else k3.residual3_serial
+        kern = for_call(k2.residual2 if self.dim == 2 else k3.residual3, self.par)
         s = kern(u, f, r, *self.faces, self.im, self.ip, self.fm, self.fp,
                  self.lo, self.hi, self.ih2, self.general, self.par)
         return float(np.sqrt(s))
 
     def restrict_to(self, coarse: Level, src: np.ndarray, dst: np.ndarray) -> None:
         """Full weighting of ``src`` (this grid) into the unknowns of ``dst``."""
-        if coarse.par:
-            kern = k2.restrict2 if self.dim == 2 else k3.restrict3
-        else:
-            kern = k2.restrict2_serial if self.dim == 2 else k3.restrict3_serial
+        kern = for_call(k2.restrict2 if self.dim == 2 else k3.restrict3, coarse.par)
         kern(src, dst, self.im, self.ip, coarse.lo, coarse.hi, coarse.par)
 
     def prolong_from(self, coarse: Level, add: bool) -> None:
@@ -261,10 +255,7 @@ class Level(LevelInterface):
 
         The values are added to ``self.u`` when ``add`` is True.
         """
-        if self.par:
-            kern = k2.prolong2 if self.dim == 2 else k3.prolong3
-        else:
-            kern = k2.prolong2_serial if self.dim == 2 else k3.prolong3_serial
+        kern = for_call(k2.prolong2 if self.dim == 2 else k3.prolong3, self.par)
         kern(coarse.u, self.u, coarse.ip, self.lo, self.hi, int(add), self.par)
 
 
@@ -326,6 +317,6 @@ def coarsen_coefficient(fine: Level, k: np.ndarray, nc: int) -> np.ndarray:
         return np.ascontiguousarray(np.stack(per_axis))
     kc = np.ascontiguousarray(k[(slice(None, None, 2),) * dim])  # injection everywhere
     lo, hi = _axis_maps(nc, fine.bc)[:2]
-    kern = k2.restrict2_serial if dim == 2 else k3.restrict3_serial
+    kern = for_call(k2.restrict2 if dim == 2 else k3.restrict3, False)
     kern(np.ascontiguousarray(k), kc, fine.im, fine.ip, lo, hi, 0)  # FW on unknowns
     return kc

@@ -26,7 +26,7 @@ ones elsewhere).
 import numpy as np
 from numba import njit, prange
 
-from ...compile_cache import twin
+from ...compile_cache import serial_twin, twin
 
 
 @njit(cache=True, inline="always")
@@ -417,8 +417,8 @@ galerkin_ser = twin(_galerkin_py, "_serial", cache=True)
 # Serial twins (their own cache names: compile_cache.twin) for the calls with
 # ``par`` false: a serial call of the parallel dispatcher still pays the
 # compile time of its parallel regions, about 1 s each.
-gs9_serial = twin(gs9.py_func, "_serial", cache=True)
-residual9_serial = twin(residual9.py_func, "_serial", cache=True)
-jacobi_update_serial = twin(jacobi_update.py_func, "_serial", cache=True)
-restrict_serial = twin(restrict.py_func, "_serial", cache=True)
-prolong_serial = twin(prolong.py_func, "_serial", cache=True)
+gs9_serial = serial_twin(gs9)
+residual9_serial = serial_twin(residual9)
+jacobi_update_serial = serial_twin(jacobi_update)
+restrict_serial = serial_twin(restrict)
+prolong_serial = serial_twin(prolong)
