@@ -38,6 +38,11 @@ from solvers.sph.cells import (  # noqa: F401 - re-exported names
 )
 from solvers.sph.parallel import over_ranges
 
+COUNT_ONLY = -1  # modes of _scan_row's ``length`` (a row length is >= 0)
+ONE_PASS = -2
+LIST_SLACK = 1.1
+"""Room a one-pass build leaves above the expected list length (see build_pair_list)."""
+
 
 @njit(cache=True)
 def wrap(d, length, half) -> float:
@@ -122,13 +127,17 @@ def _cell_gap(offset, inside, width, cull):
 
 @njit(cache=True)
 def _scan_row(i, pos, radius, box_len, periodic, lo, width, ncell, cell_start, members,
-              cell_xyz, row, length):
+              cell_xyz, row, length, other):
     """Neighbours j of ``i`` with r_ij < radius_i (i's own search).
 
-    When ``length >= 0`` (the row's length, from a counting scan) the
-    designated ones (``i < j`` or ``r_ij >= R_j``) are written forwards from
-    ``row[0]`` and the others backwards from ``row[length - 1]``. Returns
-    (count, designated count).
+    ``length == COUNT_ONLY``: counts only. When ``length >= 0`` (the row's
+    length, from a counting scan) the designated ones (``i < j`` or
+    ``r_ij >= R_j``) are written forwards from ``row[0]`` and the others
+    backwards from ``row[length - 1]``. ``length == ONE_PASS``: the
+    designated ones forwards from ``row[0]``, the others forwards into
+    ``other`` (the caller appends them reversed: the same row); the count is
+    -1 when the row outgrows ``row`` or ``other``. Returns (count,
+    designated count).
 
     Cells are visited x-major as they are numbered; along the innermost axis
     with more than one cell, the cells within reach are consecutive in the
@@ -194,20 +203,25 @@ def _scan_row(i, pos, radius, box_len, periodic, lo, width, ncell, cell_start, m
                     ju = np.uint64(j)  # unsigned: numba skips its negative-index test
                     r2 = separation(pos, i, pos, ju, box_len, periodic)[3]
                     inside = (r2 < ri2) & (j != i)
-                    if length < 0:
+                    if length == COUNT_ONLY:
                         count += inside
                     elif inside:
+                        if length == ONE_PASS and (count >= row.shape[0]
+                                                   or count - ndes >= other.shape[0]):
+                            return -1, ndes
                         rj = radius[ju]
                         if i < j or r2 >= rj * rj:
                             row[ndes] = j
                             ndes += 1
+                        elif length == ONE_PASS:
+                            other[count - ndes] = j
                         else:
                             row[length - 1 - (count - ndes)] = j
                         count += 1
     return count, ndes
 
 
-def build_pair_list(pos, radius, box_lo, box_hi, periodic) -> tuple:
+def build_pair_list(pos, radius, box_lo, box_hi, periodic, expected_entries=0) -> tuple:
     """Build the CSR pair list (rows ``r_ij < R_i``, designated entries first).
 
     Parameters
@@ -218,11 +232,18 @@ def build_pair_list(pos, radius, box_lo, box_hi, periodic) -> tuple:
     box_lo, box_hi : ndarray, shape (3,)
         Period along periodic axes (ignored along open axes).
     periodic : ndarray of bool, shape (3,)
+    expected_entries : int
+        The list length the caller expects (a rebuild: the last list's,
+        scaled to the new radii); 0 when unknown. With it the rows are found
+        in one scan, into a buffer ``LIST_SLACK`` times as long, instead of
+        a counting scan and a filling one; a list that outgrows the buffer
+        is built in two scans after all. Either way the list is the same.
 
     Returns
     -------
     offsets : ndarray of int64, shape (N + 1,)
     neighbours : ndarray of int32
+        (A view of the first ``offsets[N]`` entries of the one-pass buffer.)
     designated_end : ndarray of int64, shape (N,)
         Row ``i``'s designated entries are ``neighbours[offsets[i]:designated_end[i]]``.
     slab_start, slab_members : ndarray of int64
@@ -237,17 +258,44 @@ def build_pair_list(pos, radius, box_lo, box_hi, periodic) -> tuple:
     box_len = box_hi - box_lo
     cell_start, members, cell_xyz = bin_particles(pos, lo, width, ncell)
     scan = (pos, radius, box_len, periodic, lo, width, ncell, cell_start, members, cell_xyz)
-    own = np.empty(n, dtype=np.int64)
-    over_ranges(_count_rows, n, *scan, own)
-    offsets = np.zeros(n + 1, dtype=np.int64)
-    np.cumsum(own, out=offsets[1:])
-    neighbours = np.empty(offsets[n], dtype=np.int32)
-    designated_end = np.empty(n, dtype=np.int64)
-    over_ranges(_fill_rows, n, *scan, offsets, neighbours, designated_end)
+    built = _one_scan(scan, n, expected_entries) if expected_entries > 0 < n else None
+    if built is None:
+        own = np.empty(n, dtype=np.int64)
+        over_ranges(_count_rows, n, *scan, own)
+        offsets = np.zeros(n + 1, dtype=np.int64)
+        np.cumsum(own, out=offsets[1:])
+        neighbours = np.empty(offsets[n], dtype=np.int32)
+        designated_end = np.empty(n, dtype=np.int64)
+        over_ranges(_fill_rows, n, *scan, offsets, neighbours, designated_end)
+    else:
+        offsets, neighbours, designated_end = built
     slab_start, slab_members, n_colours = slab_layout(cell_xyz, radius, width, ncell,
                                                       periodic)
     return (offsets, neighbours, designated_end, slab_start, slab_members, n_colours,
             status)
+
+
+def _one_scan(scan, n, expected_entries):
+    """(offsets, neighbours, designated_end) from one scan, or None if they outgrow it.
+
+    Each thread's range of rows fills its share of one buffer (shares in
+    proportion to the rows); the ranges are then moved down to be contiguous.
+    """
+    capacity = int(LIST_SLACK * expected_entries) + 64
+    buffer = np.empty(capacity, dtype=np.int32)
+    own = np.empty(n, dtype=np.int64)
+    ndes = np.empty(n, dtype=np.int64)
+    # Scratch for one row's non-designated entries: rows far above the mean
+    # length fall back to the two-scan build.
+    other_width = 8 * (expected_entries // max(n, 1)) + 256
+    ranges = over_ranges(_fill_rows_once, n, *scan, buffer, own, ndes, other_width)
+    if not all(ok for ok, _, _, _ in ranges):
+        return None
+    offsets = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(own, out=offsets[1:])
+    for _, source, first, stop in ranges:  # in order: each moves into freed space
+        _move_down(buffer, source, offsets[first], offsets[stop] - offsets[first])
+    return offsets, buffer[:offsets[n]], offsets[:n] + ndes
 
 
 @njit(cache=True, nogil=True)
@@ -255,56 +303,61 @@ def _count_rows(pos, radius, box_len, periodic, lo, width, ncell, cell_start, me
                 cell_xyz, own, start, stop) -> None:
     """The length of rows ``start .. stop - 1`` of :func:`build_pair_list`."""
     no_out = np.empty(0, dtype=np.int32)
-    count_only = np.int64(-1)  # not the literal -1: _scan_row compiles once
+    count_only = np.int64(COUNT_ONLY)  # not a literal: _scan_row compiles once
     for i in range(start, stop):
         own[i] = _scan_row(i, pos, radius, box_len, periodic, lo, width, ncell,
-                           cell_start, members, cell_xyz, no_out, count_only)[0]
+                           cell_start, members, cell_xyz, no_out, count_only, no_out)[0]
 
 
 @njit(cache=True, nogil=True)
 def _fill_rows(pos, radius, box_len, periodic, lo, width, ncell, cell_start, members,
                cell_xyz, offsets, neighbours, designated_end, start, stop) -> None:
     """Rows ``start .. stop - 1`` of :func:`build_pair_list`, designated entries first."""
+    no_other = np.empty(0, dtype=np.int32)
     for i in range(start, stop):
         a = offsets[i]
         length = offsets[i + 1] - a
         ndes = _scan_row(i, pos, radius, box_len, periodic, lo, width, ncell, cell_start,
-                         members, cell_xyz, neighbours[a:a + length], length)[1]
+                         members, cell_xyz, neighbours[a:a + length], length, no_other)[1]
         designated_end[i] = a + ndes
 
 
-@njit(cache=True)
-def _brute_row(i, pos, radius, box_len, periodic, out, start):
-    """All j != i with r_ij < max(radius_i, radius_j); written when start >= 0."""
-    count = 0
-    for j in range(pos.shape[0]):
-        if i != j:
-            rr = max(radius[i], radius[j])
-            if separation(pos, i, pos, j, box_len, periodic)[3] < rr * rr:
-                if start >= 0:
-                    out[start + count] = j
-                count += 1
-    return count
 
-
-@njit(cache=True)
-def brute_force_pair_list(pos, radius, box_lo, box_hi, periodic) -> tuple[np.ndarray, np.ndarray]:
-    """O(N^2) symmetric list ``r_ij < max(R_i, R_j)`` (tests only).
-
-    The union of a row of :func:`build_pair_list` and the entries that name
-    ``i`` in other rows is this row.
+@njit(cache=True, nogil=True)
+def _fill_rows_once(pos, radius, box_len, periodic, lo, width, ncell, cell_start, members,
+                    cell_xyz, buffer, own, ndes, other_width, start, stop):
+    """Rows ``start .. stop - 1`` in one scan, packed from the range's share of
+    ``buffer`` (rows ``start / N`` of it on); their lengths into ``own``, their
+    designated counts into ``ndes``. Returns (fitted, share start, start, stop).
     """
     n = pos.shape[0]
-    box_len = box_hi - box_lo
-    none = np.empty(0, dtype=np.int32)
-    offsets = np.zeros(n + 1, dtype=np.int64)
-    for i in range(n):
-        offsets[i + 1] = offsets[i] + _brute_row(i, pos, radius, box_len, periodic, none,
-                                                 np.int64(-1))
-    neighbours = np.empty(offsets[n], dtype=np.int32)
-    for i in range(n):
-        _brute_row(i, pos, radius, box_len, periodic, neighbours, offsets[i])
-    return offsets, neighbours
+    size = buffer.shape[0]
+    share = size * start // n
+    end = size * stop // n
+    other = np.empty(other_width, dtype=np.int32)
+    one_pass = np.int64(ONE_PASS)  # not a literal: _scan_row compiles once
+    p = share
+    for i in range(start, stop):
+        count, nd = _scan_row(i, pos, radius, box_len, periodic, lo, width, ncell,
+                              cell_start, members, cell_xyz, buffer[p:end], one_pass, other)
+        if count < 0:
+            return False, share, start, stop
+        rest = count - nd
+        for t in range(rest):  # the order the two-scan fill writes them in
+            buffer[p + nd + t] = other[rest - 1 - t]
+        own[i] = count
+        ndes[i] = nd
+        p += count
+    return True, share, start, stop
+
+
+@njit(cache=True)
+def _move_down(buffer, source, target, length) -> None:
+    """``buffer[target:target + length] = buffer[source:...]`` for target <= source
+    (forwards, in place: overlap is safe, no temporary copy)."""
+    if target != source:
+        for k in range(length):
+            buffer[target + k] = buffer[source + k]
 
 
 # O(N) per step against O(N x neighbours) for the pair loops: serial, it costs

@@ -184,9 +184,13 @@ class SPHSimulation(ParticleOrder, ThreadChoice):
         if self.reorder and not np.array_equal(perm, np.arange(self.n)):
             self._permute(perm)
             radius = radius[perm]
+        expected = 0  # the last list's length, scaled by the search volumes
+        if self.list_rebuilds:
+            volume = np.sum(self.list_radius ** self.dim)
+            expected = int(self.neigh.size * np.sum(radius ** self.dim) / volume)
         (self.offsets, self.neigh, self.designated_end, self.slab_start, self.slab_members,
          self.n_colours, status) = build_pair_list(self._pos, radius, self.box_lo,
-                                                   self.box_hi, self.periodic)
+                                                   self.box_hi, self.periodic, expected)
         if status != STATUS_OK:
             return False
         self.list_radius = radius

@@ -5,7 +5,8 @@ import pytest
 
 from problems.catalogue import get_problem
 from solvers.sph import SchemeConfig, SPHSimulation
-from solvers.sph.neighbours import brute_force_pair_list, max_relative_displacement
+from solvers.sph.brute_pairs import brute_force_pair_list
+from solvers.sph.neighbours import max_relative_displacement
 
 
 @pytest.mark.parametrize("seed", range(5))

@@ -18,17 +18,21 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from solvers.sph.brute_pairs import brute_force_pair_list
 from solvers.sph.cells import SLAB_SPLIT, median
 from solvers.sph.neighbours import (
     MAX_CELLS_PER_PARTICLE,
     STATUS_BOX_TOO_SMALL,
     STATUS_OK,
-    brute_force_pair_list,
+    _one_scan,
+    bin_particles,
     build_pair_list,
     cell_counts,
+    grid,
     minimal_image,
 )
 from tests.sph.helpers import lattice, pair_separations
+from tests.threads import numba_threads
 
 pytestmark = pytest.mark.usefixtures("one_numba_thread")
 
@@ -82,6 +86,12 @@ def assert_same_pairs(pos, radius, box_lo, box_hi, periodic):
     got = [(min(i, int(j)), max(i, int(j))) for i in range(n) for j in nb[off[i]:des[i]]]
     assert len(got) == len(set(got)) and set(got) == want
     assert np.all((off[:-1] <= des) & (des <= off[1:]))
+    # A rebuild's one-scan build (told the length to expect: exact, far too
+    # short so that it falls back to two scans, generous) gives the same list.
+    for expected in (nb.size, 1, 3 * nb.size):
+        again = build_pair_list(p3, radius, lo, hi, per, expected)
+        for got_array, want_array in zip(again[:3], (off, nb, des)):
+            np.testing.assert_array_equal(got_array, want_array)
     # The slabs partition the particles; pairs stay within SLAB_SPLIT slabs.
     assert np.array_equal(np.sort(slab_members), np.arange(n))
     slab = _slab_of(slab_start, slab_members, n)
@@ -136,6 +146,35 @@ def pair_problems(draw):
 @given(problem=pair_problems())
 def test_pair_list_equals_brute_force(problem):
     assert_same_pairs(*problem)
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+@pytest.mark.parametrize("dim", [1, 2, 3])
+def test_one_scan_build_fits_or_falls_back(dim, threads):
+    """The one-scan build fills each thread's share of its buffer; a buffer
+    too short for a share is reported (the caller then counts first), a long
+    enough one gives the two-scan list, entry for entry, on 1 and 2 threads."""
+    rng = np.random.default_rng(dim)
+    n = {1: 400, 2: 1500, 3: 2000}[dim]
+    pos = rng.uniform(0.0, 1.0, size=(n, dim))
+    radius = (0.6 + 0.8 * rng.uniform(0.0, 1.0, size=n)) * 2.4 / n ** (1.0 / dim)
+    p3, lo, hi, per = _as3(pos, np.zeros(dim), np.ones(dim), np.full(dim, True))
+    with numba_threads(threads):
+        off, nb, des = build_pair_list(p3, radius, lo, hi, per)[:3]
+        scan = _scan_arrays(p3, radius, lo, hi, per)
+        assert _one_scan(scan, n, nb.size // 2) is None
+        for expected in (nb.size, nb.size + nb.size // 20):
+            got = _one_scan(scan, n, expected)
+            assert got is not None
+            for got_array, want_array in zip(got, (off, nb, des)):
+                np.testing.assert_array_equal(got_array, want_array)
+
+
+def _scan_arrays(p3, radius, lo, hi, per):
+    """The cell arrays ``build_pair_list`` scans (as it forms them)."""
+    cell_lo, width, ncell, _ = grid(p3, radius, lo, hi, per)
+    cell_start, members, cell_xyz = bin_particles(p3, cell_lo, width, ncell)
+    return (p3, radius, hi - lo, per, cell_lo, width, ncell, cell_start, members, cell_xyz)
 
 
 @given(problem=pair_problems())
