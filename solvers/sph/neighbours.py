@@ -152,6 +152,11 @@ def _scan_row(i, pos, radius, box_len, periodic, lo, width, ncell, cell_start, m
     ndes = 0
     ri = radius[i]
     ri2 = ri * ri
+    # Held in registers for the candidate loop (as separation() computes them:
+    # the same r^2 bit for bit); stores to ``row`` could alias arrays re-read.
+    xi, yi, zi = pos[i, 0], pos[i, 1], pos[i, 2]
+    lx, ly, lz = box_len[0], box_len[1], box_len[2]
+    half_x, half_y, half_z = half_periods(box_len, periodic)
     ox0, nx = _scan_range(cell_xyz[i, 0], int(np.ceil(ri / width[0])), ncell[0], periodic[0])
     oy0, ny = _scan_range(cell_xyz[i, 1], int(np.ceil(ri / width[1])), ncell[1], periodic[1])
     oz0, nz = _scan_range(cell_xyz[i, 2], int(np.ceil(ri / width[2])), ncell[2], periodic[2])
@@ -201,7 +206,10 @@ def _scan_row(i, pos, radius, box_len, periodic, lo, width, ncell, cell_start, m
                 for k in range(cell_start[base + s0], cell_start[base + s1 + 1]):
                     j = members[k]
                     ju = np.uint64(j)  # unsigned: numba skips its negative-index test
-                    r2 = separation(pos, i, pos, ju, box_len, periodic)[3]
+                    dx = wrap(xi - pos[ju, 0], lx, half_x)
+                    dy = wrap(yi - pos[ju, 1], ly, half_y)
+                    dz = wrap(zi - pos[ju, 2], lz, half_z)
+                    r2 = dx * dx + dy * dy + dz * dz
                     inside = (r2 < ri2) & (j != i)
                     if length == COUNT_ONLY:
                         count += inside
