@@ -46,7 +46,7 @@ def test_step_cost(benchmark, threads, dim, side, kernel, eta):
     before = numba.get_num_threads()
     numba.set_num_threads(threads)
     try:
-        sim = SPHSimulation(perf.lattice_scene(dim, side), perf._scheme(kernel, eta),
+        sim = SPHSimulation(perf.lattice_scene(dim, side), perf.benchmark_scheme(kernel, eta),
                             perf.GAMMA)
         sim.serial_below = 0
         sim.thread_choice = "threads"

@@ -76,7 +76,8 @@ def lattice_scene(dim: int, side: int, seed: int = 1):
                        np.ones(dim, dtype=bool), np.zeros(n, dtype=bool))
 
 
-def _scheme(kernel: str, eta: float):
+def benchmark_scheme(kernel: str, eta: float):
+    """The benchmark's scheme: ``FORMULATION`` with ``kernel`` at ``eta``."""
     from solvers.sph.scheme import SchemeConfig
 
     return SchemeConfig(formulation=FORMULATION, kernel=kernel, eta=eta)
@@ -86,7 +87,7 @@ def warm(dim: int = 2) -> float:
     """Compile (or load) the loops once; returns the seconds it took."""
     from reports.runners.sph import warm_up
 
-    return warm_up(_scheme("cubic-spline", 1.2), dim, GAMMA)
+    return warm_up(benchmark_scheme("cubic-spline", 1.2), dim, GAMMA)
 
 
 def measure(dim: int, side: int, kernel: str = "cubic-spline", eta: float = 1.2,
@@ -103,7 +104,7 @@ def measure(dim: int, side: int, kernel: str = "cubic-spline", eta: float = 1.2,
     before = numba.get_num_threads()
     numba.set_num_threads(threads)
     try:
-        sim = SPHSimulation(lattice_scene(dim, side), _scheme(kernel, eta), GAMMA)
+        sim = SPHSimulation(lattice_scene(dim, side), benchmark_scheme(kernel, eta), GAMMA)
         if serial_below is not None:
             sim.serial_below = serial_below
             sim.thread_choice = "threads" if threads > 1 else "serial"
