@@ -45,7 +45,7 @@ def main(argv=None) -> int:
     for _ in range(2):
         sim.step()
     rebuilds = sim.list_rebuilds
-    sim._rebuild_list(sim._h)  # what a step does when the list no longer covers h
+    sim.rebuild_pair_list()  # what a step does when the list no longer covers h
     sim.step()
     n = sim.n
     print(json.dumps({

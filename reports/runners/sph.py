@@ -129,6 +129,7 @@ def warm_up(scheme: SchemeConfig, dim: int, gamma: float) -> float:
     sim = SPHSimulation(particles, scheme, gamma)
     sim.run(t_end=2.0 * sim.dt if sim.initialise() == OK and sim.dt > 0 else 1e-3,
             max_steps=2)
+    sim.rebuild_pair_list()  # a rebuild's one-scan build (runs rebuild within steps)
     sim.finalise()
     if scheme.block_steps is not None:  # the block-step loops too
         block = simulation_class(scheme)(particles, scheme, gamma)

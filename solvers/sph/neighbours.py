@@ -38,8 +38,9 @@ from solvers.sph.cells import (  # noqa: F401 - re-exported names
 )
 from solvers.sph.parallel import over_ranges
 
-COUNT_ONLY = -1  # modes of _scan_row's ``length`` (a row length is >= 0)
+COUNT_ONLY = -1  # modes of _rows and of _scan_row's ``length`` (a row length is >= 0)
 ONE_PASS = -2
+AT_OFFSETS = 0
 LIST_SLACK = 1.1
 """Room a one-pass build leaves above the expected list length (see build_pair_list)."""
 
@@ -269,12 +270,13 @@ def build_pair_list(pos, radius, box_lo, box_hi, periodic, expected_entries=0) -
     built = _one_scan(scan, n, expected_entries) if expected_entries > 0 < n else None
     if built is None:
         own = np.empty(n, dtype=np.int64)
-        over_ranges(_count_rows, n, *scan, own)
+        none32, none64 = np.empty(0, dtype=np.int32), np.empty(0, dtype=np.int64)
+        over_ranges(_rows, n, *scan, COUNT_ONLY, none64, none32, own, none64, 0)
         offsets = np.zeros(n + 1, dtype=np.int64)
         np.cumsum(own, out=offsets[1:])
         neighbours = np.empty(offsets[n], dtype=np.int32)
         designated_end = np.empty(n, dtype=np.int64)
-        over_ranges(_fill_rows, n, *scan, offsets, neighbours, designated_end)
+        over_ranges(_rows, n, *scan, AT_OFFSETS, offsets, neighbours, own, designated_end, 0)
     else:
         offsets, neighbours, designated_end = built
     slab_start, slab_members, n_colours = slab_layout(cell_xyz, radius, width, ncell,
@@ -296,7 +298,8 @@ def _one_scan(scan, n, expected_entries):
     # Scratch for one row's non-designated entries: rows far above the mean
     # length fall back to the two-scan build.
     other_width = 8 * (expected_entries // max(n, 1)) + 256
-    ranges = over_ranges(_fill_rows_once, n, *scan, buffer, own, ndes, other_width)
+    unused = np.empty(0, dtype=np.int64)  # the offsets of the AT_OFFSETS mode
+    ranges = over_ranges(_rows, n, *scan, ONE_PASS, unused, buffer, own, ndes, other_width)
     if not all(ok for ok, _, _, _ in ranges):
         return None
     offsets = np.zeros(n + 1, dtype=np.int64)
@@ -307,55 +310,48 @@ def _one_scan(scan, n, expected_entries):
 
 
 @njit(cache=True, nogil=True)
-def _count_rows(pos, radius, box_len, periodic, lo, width, ncell, cell_start, members,
-                cell_xyz, own, start, stop) -> None:
-    """The length of rows ``start .. stop - 1`` of :func:`build_pair_list`."""
-    no_out = np.empty(0, dtype=np.int32)
-    count_only = np.int64(COUNT_ONLY)  # not a literal: _scan_row compiles once
-    for i in range(start, stop):
-        own[i] = _scan_row(i, pos, radius, box_len, periodic, lo, width, ncell,
-                           cell_start, members, cell_xyz, no_out, count_only, no_out)[0]
+def _rows(pos, radius, box_len, periodic, lo, width, ncell, cell_start, members, cell_xyz,
+          mode, offsets, buffer, own, ndes, other_width, start, stop):
+    """Rows ``start .. stop - 1`` of :func:`build_pair_list`, by ``mode``:
 
+    * ``COUNT_ONLY``: their lengths into ``own``;
+    * ``AT_OFFSETS``: each row at ``offsets[i]`` of ``buffer``, designated
+      entries first, the end of the designated ones into ``ndes``;
+    * ``ONE_PASS``: packed from the range's share of ``buffer`` (rows
+      ``start / N`` of it on), lengths into ``own``, designated counts into
+      ``ndes``; not fitted when a row outgrows the share or the scratch
+      (``other_width`` entries) for its non-designated entries.
 
-@njit(cache=True, nogil=True)
-def _fill_rows(pos, radius, box_len, periodic, lo, width, ncell, cell_start, members,
-               cell_xyz, offsets, neighbours, designated_end, start, stop) -> None:
-    """Rows ``start .. stop - 1`` of :func:`build_pair_list`, designated entries first."""
-    no_other = np.empty(0, dtype=np.int32)
-    for i in range(start, stop):
-        a = offsets[i]
-        length = offsets[i + 1] - a
-        ndes = _scan_row(i, pos, radius, box_len, periodic, lo, width, ncell, cell_start,
-                         members, cell_xyz, neighbours[a:a + length], length, no_other)[1]
-        designated_end[i] = a + ndes
-
-
-
-@njit(cache=True, nogil=True)
-def _fill_rows_once(pos, radius, box_len, periodic, lo, width, ncell, cell_start, members,
-                    cell_xyz, buffer, own, ndes, other_width, start, stop):
-    """Rows ``start .. stop - 1`` in one scan, packed from the range's share of
-    ``buffer`` (rows ``start / N`` of it on); their lengths into ``own``, their
-    designated counts into ``ndes``. Returns (fitted, share start, start, stop).
+    One compiled function for the three (each costs compile time). Returns
+    (fitted, share start, start, stop).
     """
     n = pos.shape[0]
-    size = buffer.shape[0]
-    share = size * start // n
-    end = size * stop // n
-    other = np.empty(other_width, dtype=np.int32)
-    one_pass = np.int64(ONE_PASS)  # not a literal: _scan_row compiles once
+    one_pass = mode == ONE_PASS
+    share = buffer.shape[0] * start // n if one_pass else 0
+    end = buffer.shape[0] * stop // n if one_pass else 0
+    other = np.empty(other_width if one_pass else 0, dtype=np.int32)
     p = share
     for i in range(start, stop):
-        count, nd = _scan_row(i, pos, radius, box_len, periodic, lo, width, ncell,
-                              cell_start, members, cell_xyz, buffer[p:end], one_pass, other)
-        if count < 0:
-            return False, share, start, stop
-        rest = count - nd
-        for t in range(rest):  # the order the two-scan fill writes them in
-            buffer[p + nd + t] = other[rest - 1 - t]
-        own[i] = count
-        ndes[i] = nd
-        p += count
+        if mode == COUNT_ONLY:
+            own[i] = _scan_row(i, pos, radius, box_len, periodic, lo, width, ncell,
+                               cell_start, members, cell_xyz, other, mode, other)[0]
+        elif one_pass:
+            count, nd = _scan_row(i, pos, radius, box_len, periodic, lo, width, ncell,
+                                  cell_start, members, cell_xyz, buffer[p:end], mode, other)
+            if count < 0:
+                return False, share, start, stop
+            rest = count - nd
+            for t in range(rest):  # the order the AT_OFFSETS fill writes them in
+                buffer[p + nd + t] = other[rest - 1 - t]
+            own[i] = count
+            ndes[i] = nd
+            p += count
+        else:
+            a = offsets[i]
+            length = offsets[i + 1] - a
+            nd = _scan_row(i, pos, radius, box_len, periodic, lo, width, ncell, cell_start,
+                           members, cell_xyz, buffer[a:a + length], length, other)[1]
+            ndes[i] = a + nd
     return True, share, start, stop
 
 

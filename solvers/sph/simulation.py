@@ -413,6 +413,18 @@ class SPHSimulation(ParticleOrder, ThreadChoice):
         return StepReport(status, self.steps, self.time, self.h_failures,
                           self.list_rebuilds)
 
+    def rebuild_pair_list(self) -> bool:
+        """Re-sort the particles and rebuild the pair list now, as a step does
+        when the list no longer covers h (warm-ups and memory benchmarks).
+
+        Returns
+        -------
+        bool
+            False when the periodic box is too short for the list radius.
+        """
+        with self._threads():
+            return self._rebuild_list(self._h)
+
     def finalise(self) -> str:
         """Re-evaluate densities and pressures at the final (kicked) state.
 

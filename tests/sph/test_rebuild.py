@@ -27,7 +27,7 @@ def test_a_rebuild_frees_the_old_list_and_expects_about_the_new_length(monkeypat
         return real(pos, radius, box_lo, box_hi, periodic, expected)
 
     monkeypatch.setattr(simulation_module, "build_pair_list", spy)
-    assert sim._rebuild_list(sim._h)
+    assert sim.rebuild_pair_list()
     (held, expected), = calls
     assert held == 0
     new_length = sim.neigh.size
