@@ -49,10 +49,16 @@ def test_mg_cg_is_not_its_own_reference(small_direct_limit):
     assert solve_case(p, 33, "cg", rtol=1e-8)["reference"] == "mg-cg"
 
 
-def test_rotated_multigrid_falls_back_to_mg_cg(small_direct_limit):
-    """Multigrid runs at ~0.9 per cycle on the rotated anisotropy (257^2) and
-    cannot reach the floor in ``REFERENCE_MAXITER`` cycles; mg-cg takes over and
+def test_rotated_multigrid_falls_back_to_mg_cg(small_direct_limit, monkeypatch):
+    """V-cycles run at ~0.9 per cycle on the rotated anisotropy (257^2) and do
+    not reach the floor in ``REFERENCE_MAXITER`` cycles (the default auto
+    cycles do, in 43): with multigrid held to V-cycles, mg-cg takes over and
     the record says that the reference is the method itself."""
+    def v_cycles(problem, method, **opts):
+        return solve(problem, method, **({"cycle": "V"} if method == "multigrid" else {}),
+                     **opts)
+
+    monkeypatch.setattr(discrete, "solve", v_cycles)
     g = PROBLEMS["rotated-anisotropic"].build(257)
     exact_discrete(g, avoid="mg-cg")
     assert discrete.exact_discrete_method(g) == "mg-cg"

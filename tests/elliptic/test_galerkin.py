@@ -283,7 +283,9 @@ def _pcg_vs_mg(names, sizes_2d, sizes_3d, tolerances):
             for rtol in tolerances:
                 if rtol < 100 * floor:
                     continue
-                m = solve(g, "multigrid", rtol=rtol, **pr.solve_options)
+                # PCG against multigrid with the V-cycle it is preconditioned by
+                # (the default auto cycles turn to F-cycles where V falls short).
+                m = solve(g, "multigrid", rtol=rtol, cycle="V", **pr.solve_options)
                 c = solve(g, "mg-cg", rtol=rtol, **pr.solve_options)
                 assert m.converged and c.converged, (name, n, rtol)
                 rows.append((name, n, rtol, m.iterations, c.iterations))

@@ -70,6 +70,43 @@ def test_vwf_all_converge_and_w_f_at_least_as_fast_as_v():
     assert rate["W"] <= rate["V"] and rate["F"] <= rate["V"], rate
 
 
+def test_auto_cycles_hand_over_to_f_where_v_cycles_fall_short():
+    """The checkerboard (10^6, 4 x 4 cells) at 257^2: V-cycles converge at 0.32
+    per cycle, F-cycles at 0.08; ``cycle="auto"`` starts with V, hands over
+    after its second cycle and needs fewer cycles (10 against 17)."""
+    from problems.elliptic import PROBLEMS
+
+    p = PROBLEMS["checkerboard"].build(257)
+    v = solve(p, "multigrid", rtol=1e-8, cycle="V")
+    auto = solve(p, "multigrid", rtol=1e-8)  # the default
+    assert auto.info["cycle"] == "auto" and auto.info["cycle_switch"] == 2
+    assert v.info["cycle_switch"] is None
+    assert factors(v)[3:10].min() > 0.3 and factors(auto)[3:8].max() < 0.15
+    assert auto.iterations < v.iterations
+    ref = direct(p).u
+    scale = np.abs(ref).max()
+    assert np.abs(auto.u - ref).max() <= 1e-6 * scale
+
+
+def test_auto_cycles_are_v_cycles_where_those_suffice():
+    """Poisson: every V-cycle reduces the residual more than tenfold, so the
+    default run is the V-cycle run, bit for bit."""
+    p = exp_problem(129)
+    v = solve_multigrid(p, rtol=1e-10, cycle="V")
+    auto = solve_multigrid(p, rtol=1e-10)
+    assert auto.info["cycle_switch"] is None
+    assert auto.iterations == v.iterations and np.array_equal(auto.u, v.u)
+
+
+@pytest.mark.xfail(strict=True, reason="issue 12 target missed: the checkerboard's "
+                   "V(2,2) factor grows with n (0.22 / 0.32 / 0.45 at 129^2 / 257^2 / 513^2)")
+def test_v_cycle_factor_on_the_checkerboard_stays_below_the_target():
+    from problems.elliptic import PROBLEMS
+
+    r = solve(PROBLEMS["checkerboard"].build(257), "multigrid", rtol=1e-8, cycle="V")
+    assert factors(r)[2:10].max() <= 0.2
+
+
 def test_3d_vcycle_rate():
     p, _ = sine_problem(33, dim=3)
     x0 = np.random.default_rng(3).standard_normal(p.f.shape)
@@ -322,6 +359,7 @@ def test_bad_multigrid_options(kwargs):
 
 
 @pytest.mark.parametrize("kwargs", [dict(pre=2, post=1), dict(cycle="F"), dict(cycle="FMG"),
+                                    dict(cycle="auto"),
                                     dict(pre=0, post=0), dict(coarsening="none"),
                                     dict(smoother="sor")])
 def test_bad_mg_cg_options(kwargs):

@@ -3,10 +3,12 @@
 Public API
 ----------
 solve_multigrid(problem, *, atol, rtol, tol, stop, maxiter, x0, remove_mean,
-                parallel, cycle="V", pre=2, post=2, fmg=False, coarsening="auto",
+                parallel, cycle="auto", pre=2, post=2, fmg=False, coarsening="auto",
                 smoother="auto") -> SolveResult
-    Multigrid cycles until the stopping rule is met. ``cycle`` is ``"V"``,
-    ``"W"``, ``"F"`` or ``"FMG"`` (shorthand for ``fmg=True`` with V-cycles).
+    Multigrid cycles until the stopping rule is met. ``cycle`` is ``"auto"``
+    (V-cycles, F-cycles from the first V-cycle that reduces the residual by
+    less than ``AUTO_V_FACTOR``), ``"V"``, ``"W"``, ``"F"`` or ``"FMG"``
+    (shorthand for ``fmg=True`` with V-cycles).
     With ``fmg=True`` the first iteration is one full-multigrid pass instead of
     a cycle from ``x0``.
 fmg_solve(problem, cycle="V", pre=2, post=2, *, remove_mean=False,
@@ -177,6 +179,28 @@ def resolve_smoother(problem: GridProblem, path: str, smoother: str) -> str:
     return "line" if path != "semi" and _wants_lines(problem) else "gs"
 
 
+AUTO_V_FACTOR = 0.2
+"""``cycle="auto"``: a V-cycle that reduces the residual by less than this
+(the issue's bound on the V-cycle factor) hands over to F-cycles."""
+AUTO_AFTER = 2
+"""... judged from this cycle on (the first one's reduction is a transient)."""
+
+
+def _auto_cycle(kind, switched, it, history):
+    """``cycle="auto"``: the next cycle's kind, and the cycle after which F began.
+
+    V-cycles while each reduces the residual by at least ``AUTO_V_FACTOR``
+    (judged from cycle ``AUTO_AFTER`` on), F-cycles for the rest of the run
+    once one does not: where V-cycles fall short because the coarse grids
+    lag (coefficient jumps: the checkerboard's V factor grows 0.22 / 0.32 /
+    0.45 at 129^2 / 257^2 / 513^2, its F factor stays 0.08-0.09).
+    """
+    if (kind == "V" and it >= AUTO_AFTER and history[-2] > 0.0
+            and history[-1] > AUTO_V_FACTOR * history[-2]):
+        return "F", it
+    return kind, switched
+
+
 def check_options(problem: GridProblem, cycle: str = "V", pre: int = 2, post: int = 2,
                   fmg: bool = False, coarsening: str = "auto", smoother: str = "auto",
                   x0: np.ndarray | None = None) -> tuple[str, bool, int, int, str]:
@@ -189,8 +213,8 @@ def check_options(problem: GridProblem, cycle: str = "V", pre: int = 2, post: in
     """
     if cycle == "FMG":
         cycle, fmg = "V", True
-    if cycle not in CYCLES:
-        raise ValueError(f"unknown multigrid cycle {cycle!r}; allowed: V, W, F, FMG")
+    if cycle not in CYCLES and cycle != "auto":
+        raise ValueError(f"unknown multigrid cycle {cycle!r}; allowed: auto, V, W, F, FMG")
     if smoother not in SMOOTHER_CHOICES:
         raise ValueError(f"unknown smoother {smoother!r}; allowed: "
                          f"{', '.join(SMOOTHER_CHOICES)}")
@@ -221,7 +245,7 @@ def solve_multigrid(problem: GridProblem, *, atol: float | None = None,
                     rtol: float | None = None, tol: float | None = None,
                     stop: str = "residual", maxiter: int | None = None,
                     x0: np.ndarray | None = None, remove_mean: bool = False,
-                    parallel: bool | None = None, cycle: str = "V", pre: int = 2,
+                    parallel: bool | None = None, cycle: str = "auto", pre: int = 2,
                     post: int = 2, fmg: bool = False, coarsening: str = "auto",
                     smoother: str = "auto") -> SolveResult:
     """Solve ``L u = f`` by multigrid cycles.
@@ -239,7 +263,10 @@ def solve_multigrid(problem: GridProblem, *, atol: float | None = None,
         Subtract a non-zero source mean of a singular problem.
     parallel : bool, optional
         None or False: serial kernels; True: large levels on all threads.
-    cycle : {"V", "W", "F", "FMG"}
+    cycle : {"auto", "V", "W", "F", "FMG"}
+        ``"auto"``: V-cycles, and F-cycles for the rest of the run from the
+        first V-cycle (from the second on) that reduces the residual by less
+        than ``AUTO_V_FACTOR`` (:func:`_auto_cycle`).
     pre, post : int
         Smoothing sweeps before and after the coarse correction.
     fmg : bool
@@ -251,8 +278,9 @@ def solve_multigrid(problem: GridProblem, *, atol: float | None = None,
     -------
     SolveResult
         ``iterations`` counts cycles (an FMG pass counts as one); ``info``
-        records the cycle, sweeps, level sizes, ``fmg``, ``coarsening`` and
-        ``smoother``.
+        records the cycle, ``cycle_switch`` (with ``"auto"``: the cycle after
+        which F-cycles ran, or None), sweeps, level sizes, ``fmg``,
+        ``coarsening`` and ``smoother``.
 
     Raises
     ------
@@ -281,19 +309,23 @@ def solve_multigrid(problem: GridProblem, *, atol: float | None = None,
         done, converged, reason = rule.check(0, rnorm=rnorm, bnorm=bnorm)
     elif rule.kind == "iterations" or rule.maxiter == 0:
         done, converged, reason = rule.check(0, step=np.inf)
+    kind = "V" if cycle == "auto" else cycle  # auto: V until a V-cycle falls short
+    switched = None
     while not done:
         if prev is not None:
             np.copyto(prev, top.u)
         if fmg and it == 0:
             if path == "geometric":
-                full_multigrid(levels, coarse, problem.bc == "dirichlet", cycle, pre, post)
+                full_multigrid(levels, coarse, problem.bc == "dirichlet", kind, pre, post)
             else:
-                nested_iteration(levels, coarse, cycle, pre, post)
+                nested_iteration(levels, coarse, kind, pre, post)
         else:
-            run_cycle(levels, coarse, 0, cycle, pre, post, False)
+            run_cycle(levels, coarse, 0, kind, pre, post, False)
         it += 1
         rnorm = top.residual()
         history.append(rnorm)
+        if cycle == "auto":
+            kind, switched = _auto_cycle(kind, switched, it, history)
         step = None
         if prev is not None:
             np.subtract(top.u, prev, out=prev)
@@ -304,7 +336,8 @@ def solve_multigrid(problem: GridProblem, *, atol: float | None = None,
             floor = floor_check(problem, top.u, f, rnorm, history[-2], rule)
             if floor:
                 done, status, reason = True, "stagnated", floor
-    info.update(cycle=cycle, pre=pre, post=post, fmg=bool(fmg), coarsening=path,
+    info.update(cycle=cycle, cycle_switch=switched, pre=pre, post=post, fmg=bool(fmg),
+                coarsening=path,
                 smoother=smoother, levels=_level_sizes(levels))
     return finish(problem, top.u, f, "multigrid", it, history[:-1], converged, reason,
                   t0, info, status=status, monitor=mon)
