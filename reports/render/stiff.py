@@ -30,7 +30,7 @@ from pathlib import Path
 from reports.render.convergence import Table
 from reports.store.cases import CaseSpec
 
-COLUMNS = ["problem", "method", "status", "iterations", "factor", "time [s]",
+COLUMNS = ["problem", "method", "cycle", "status", "iterations", "factor", "time [s]",
            "true error", "‖r‖/‖f‖", "floor/‖f‖", "reference"]
 FORMATS = {"iterations": "d", "factor": ".3f", "time [s]": ".3g", "true error": ".2e",
            "‖r‖/‖f‖": ".2e", "floor/‖f‖": ".1e"}
@@ -97,7 +97,10 @@ class StiffStudy:
                 "floor); the true error is against the exact discrete solution. A run that "
                 "cannot converge ends `stagnated` or `diverged` instead of spending its "
                 "budget; where the tolerance is below the residual's round-off floor "
-                "(`floor/‖f‖`, eps ||(|A||u| + |f|)||) no method can meet it.\n",
+                "(`floor/‖f‖`, eps ||(|A||u| + |f|)||) no method can meet it. Multigrid "
+                "runs auto cycles (V-cycles, F-cycles from the first V-cycle, from the "
+                "second on, that reduced the residual by less than 0.2: `auto: F after k`); "
+                "mg-cg is preconditioned by one symmetric V-cycle.\n",
                 table.markdown(), links + "\n"]
         if left_out:
             text.append("Not run (not applicable or not installed): " + ", ".join(left_out)
@@ -114,7 +117,11 @@ def stiff_table(cases, caption: str = "") -> Table:
         rel = rec.get("relative_residual")
         resid = rec.get("residual")
         scale = resid / rel if resid and rel else None
-        rows.append({"problem": cfg["problem"], "method": cfg["method"],
+        info = rec.get("info") or {}
+        cycle = info.get("cycle", "")  # multigrid's and mg-cg's
+        if info.get("cycle_switch") is not None:
+            cycle = f"{cycle}: F after {info['cycle_switch']}"
+        rows.append({"problem": cfg["problem"], "method": cfg["method"], "cycle": cycle,
                      "status": rec.get("status", "missing"),
                      "iterations": rec.get("iterations"), "factor": rec.get("factor"),
                      "time [s]": rec.get("wall_seconds"),

@@ -21,7 +21,7 @@ def stiff_section(tmp_path_factory):
 def test_table_has_every_applicable_pair(stiff_section):
     out, md = stiff_section
     assert "## Stiff and extreme elliptic cases (n = 33)" in md
-    table = next(t for t in _tables(md) if t[0].startswith("| problem | method | status"))
+    table = next(t for t in _tables(md) if t[0].startswith("| problem | method | cycle | status"))
     head = [c.strip() for c in table[0].strip("|").split("|")]
     assert head == COLUMNS
     rows = [[c.strip() for c in r.strip("|").split("|")] for r in table[2:]]
@@ -40,6 +40,7 @@ def test_table_has_every_applicable_pair(stiff_section):
             assert rec["status"] in ("ok", "stagnated (round-off floor)"), rec
             assert float(rec["factor"]) <= 0.2 and float(rec["true error"]) < 1e-6
             assert rec["reference"] == "direct"
+            assert rec["cycle"] == {"multigrid": "auto", "mg-cg": "V"}[m]  # no hand-over
     # Jacobi cannot reach 1e-8 on a jump of 1e8 within its budget: it says so
     assert by[("high-contrast@contrast=1e8", "jacobi")]["status"] in ("stagnated", "maxiter")
     assert (out / "tables" / "stiff-cases.csv").stat().st_size > 0
@@ -54,7 +55,7 @@ def test_the_3d_table_sits_beside_the_2d_one(tmp_path):
     md = build_report([two, three], tmp_path, workers=1, progress=False).read_text()
     assert "## Stiff and extreme elliptic cases (n = 17)" in md
     assert "## Stiff elliptic cases in 3-d (n = 17)" in md
-    tables = [t for t in _tables(md) if t[0].startswith("| problem | method | status")]
+    tables = [t for t in _tables(md) if t[0].startswith("| problem | method | cycle | status")]
     assert len(tables) == 2
     head = [c.strip() for c in tables[1][0].strip("|").split("|")]
     rows = [dict(zip(head, (c.strip() for c in r.strip("|").split("|")), strict=True))

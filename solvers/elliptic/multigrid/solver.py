@@ -88,7 +88,7 @@ from ..budget import per_decade
 from ..common import check_parallel, finish, floor_check, prepare
 from ..grid import GridProblem, SolveResult
 from ..krylov import pcg
-from ..operators import source_norm
+from ..operators import residual_floor, source_norm
 from ..stopping import make_rule
 from .cycles import CYCLES, SYMMETRIC_CYCLES, full_multigrid, nested_iteration
 from .cycles import cycle as run_cycle
@@ -184,21 +184,19 @@ AUTO_V_FACTOR = 0.2
 (the issue's bound on the V-cycle factor) hands over to F-cycles."""
 AUTO_AFTER = 2
 """... judged from this cycle on (the first one's reduction is a transient)."""
+AUTO_FLOOR_MARGIN = 100.0
+"""... and only while the residual is above this many times its round-off floor."""
 
 
-def _auto_cycle(kind, switched, it, history):
-    """``cycle="auto"``: the next cycle's kind, and the cycle after which F began.
-
-    V-cycles while each reduces the residual by at least ``AUTO_V_FACTOR``
-    (judged from cycle ``AUTO_AFTER`` on), F-cycles for the rest of the run
-    once one does not: where V-cycles fall short because the coarse grids
-    lag (coefficient jumps: the checkerboard's V factor grows 0.22 / 0.32 /
-    0.45 at 129^2 / 257^2 / 513^2, its F factor stays 0.08-0.09).
-    """
-    if (kind == "V" and it >= AUTO_AFTER and history[-2] > 0.0
-            and history[-1] > AUTO_V_FACTOR * history[-2]):
-        return "F", it
-    return kind, switched
+def _falls_short(problem, u, f, history) -> bool:
+    """``cycle="auto"``: whether the last V-cycle fell short of ``AUTO_V_FACTOR``
+    away from the round-off floor (where every cycle slows: not a weakness of
+    V-cycles). Where V-cycles fall short because the coarse grids lag
+    (coefficient jumps: the checkerboard's V factor grows 0.22 / 0.32 / 0.45
+    at 129^2 / 257^2 / 513^2), its F factor stays 0.08-0.09."""
+    if not (history[-2] > 0.0 and history[-1] > AUTO_V_FACTOR * history[-2]):
+        return False
+    return history[-1] > AUTO_FLOOR_MARGIN * residual_floor(problem, u, f)
 
 
 def check_options(problem: GridProblem, cycle: str = "V", pre: int = 2, post: int = 2,
@@ -266,7 +264,7 @@ def solve_multigrid(problem: GridProblem, *, atol: float | None = None,
     cycle : {"auto", "V", "W", "F", "FMG"}
         ``"auto"``: V-cycles, and F-cycles for the rest of the run from the
         first V-cycle (from the second on) that reduces the residual by less
-        than ``AUTO_V_FACTOR`` (:func:`_auto_cycle`).
+        than ``AUTO_V_FACTOR`` away from the round-off floor (:func:`_falls_short`).
     pre, post : int
         Smoothing sweeps before and after the coarse correction.
     fmg : bool
@@ -324,8 +322,9 @@ def solve_multigrid(problem: GridProblem, *, atol: float | None = None,
         it += 1
         rnorm = top.residual()
         history.append(rnorm)
-        if cycle == "auto":
-            kind, switched = _auto_cycle(kind, switched, it, history)
+        if (cycle == "auto" and kind == "V" and it >= AUTO_AFTER
+                and _falls_short(problem, top.u, f, history)):
+            kind, switched = "F", it  # for the rest of the run
         step = None
         if prev is not None:
             np.subtract(top.u, prev, out=prev)
@@ -336,6 +335,8 @@ def solve_multigrid(problem: GridProblem, *, atol: float | None = None,
             floor = floor_check(problem, top.u, f, rnorm, history[-2], rule)
             if floor:
                 done, status, reason = True, "stagnated", floor
+    if switched is not None and switched >= it:  # decided after the last cycle: no F ran
+        switched = None
     info.update(cycle=cycle, cycle_switch=switched, pre=pre, post=post, fmg=bool(fmg),
                 coarsening=path,
                 smoother=smoother, levels=_level_sizes(levels))
@@ -446,6 +447,7 @@ def solve_mg_cg(problem: GridProblem, *, atol: float | None = None,
               maxiter=maxiter, x0=x0, remove_mean=remove_mean, name="mg-cg",
               per_decade=per_decade("mg-cg", problem))
     res.wall_seconds = time.perf_counter() - t0  # include the hierarchy set-up
-    res.info.update(preconditioner=f"symmetric {cycle}({pre},{post})", coarsening=path,
+    res.info.update(preconditioner=f"symmetric {cycle}({pre},{post})", cycle=cycle,
+                    coarsening=path,
                     smoother=smoother, levels=_level_sizes(precondition.levels))
     return res
