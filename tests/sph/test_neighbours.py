@@ -170,6 +170,28 @@ def test_one_scan_build_fits_or_falls_back(dim, threads):
                 np.testing.assert_array_equal(got_array, want_array)
 
 
+def test_one_scan_build_falls_back_on_a_row_far_above_the_mean():
+    """A dense clump of wide radii among many isolated particles: the clump's
+    last rows hold more non-designated entries than the one-row scratch
+    (8 x the mean row + 256), so the one-scan build reports it and the list
+    still equals the two-scan one."""
+    rng = np.random.default_rng(5)
+    clump, sparse = 1000, 20000
+    pos = np.vstack([0.5 + 0.01 * rng.uniform(-1.0, 1.0, size=(clump, 2)),
+                     rng.uniform(0.0, 1.0, size=(sparse, 2))])
+    radius = np.concatenate([np.full(clump, 0.05), np.full(sparse, 1e-4)])
+    p3, lo, hi, per = _as3(pos, np.zeros(2), np.ones(2), np.full(2, True))
+    off, nb, des = build_pair_list(p3, radius, lo, hi, per)[:3]
+    longest_other = int(np.max(off[1:] - des))
+    mean = nb.size // pos.shape[0]
+    assert longest_other > 8 * mean + 256  # the case this test is about
+    # Told the exact length: the buffer fits (LIST_SLACK), the scratch does not.
+    assert _one_scan(_scan_arrays(p3, radius, lo, hi, per), pos.shape[0], nb.size) is None
+    again = build_pair_list(p3, radius, lo, hi, per, nb.size)
+    for got_array, want_array in zip(again[:3], (off, nb, des)):
+        np.testing.assert_array_equal(got_array, want_array)
+
+
 def _scan_arrays(p3, radius, lo, hi, per):
     """The cell arrays ``build_pair_list`` scans (as it forms them)."""
     cell_lo, width, ncell, _ = grid(p3, radius, lo, hi, per)
