@@ -2,7 +2,7 @@
 
 ``hydroverify elliptic PROBLEM --n N --method M[,M...] [--stop step|residual|iterations]
 [--atol X] [--rtol X] [--maxiter K] [--omega W] [--coarsening C] [--smoother S]
-[--eps E] [--contrast C] [--angle A] [--remove-mean] [--json]``
+[--cycle K] [--eps E] [--contrast C] [--angle A] [--remove-mean] [--json]``
 solves and prints, per method, its status, iterations, wall time, final
 residual, measured convergence factor, true max error against the exact
 discrete solution and the error against the continuous solution (where one
@@ -46,7 +46,7 @@ DEFAULT_TOL = {"step": 1e-7, "residual": 1e-8}
 PROBLEM_FLAGS = ("eps", "contrast", "angle")
 """Problem parameters settable from the command line (``boxes.PARAMETERS``)."""
 # CLI flag -> method option
-METHOD_FLAGS = ("omega", "coarsening", "smoother")
+METHOD_FLAGS = ("omega", "coarsening", "smoother", "cycle")
 
 
 def register(subparsers) -> None:
@@ -72,6 +72,9 @@ def register(subparsers) -> None:
                    help="multigrid coarsening: auto, geometric, galerkin, semi")
     p.add_argument("--smoother", default=None,
                    help="multigrid smoother: auto (default), gs, jacobi, line")
+    p.add_argument("--cycle", default=None,
+                   help="multigrid cycle: auto (default: V, then F once a V-cycle reduces "
+                        "the residual less than 5x), V, W, F, FMG; mg-cg: V (default), W")
     p.add_argument("--eps", type=float, default=None,
                    help="anisotropy ratio of the anisotropic problems (> 0)")
     p.add_argument("--contrast", type=float, default=None,
@@ -215,9 +218,10 @@ def _study(problem, args) -> int:
     from solvers.elliptic.methods import METHODS, PEERS
     from solvers.elliptic.peers import available
 
-    single = ("omega", "maxiter", "coarsening", "smoother", "eps", "contrast", "angle")
+    single = ("omega", "maxiter", "coarsening", "smoother", "cycle", "eps", "contrast",
+              "angle")
     if args.json or any(getattr(args, a) is not None for a in single):
-        raise ValueError("--json, --omega, --maxiter, --coarsening, --smoother and the "
+        raise ValueError("--json, --omega, --maxiter, --coarsening, --smoother, --cycle and the "
                          "problem parameters apply to single solves, not to "
                          "--work-precision or --convergence")
     if args.work_precision:

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from reports.render.convergence import Table
+from reports.runners.elliptic import cycle_label
 from reports.store.cases import CaseSpec
 
 COLUMNS = ["problem", "method", "cycle", "status", "iterations", "factor", "time [s]",
@@ -117,10 +118,7 @@ def stiff_table(cases, caption: str = "") -> Table:
         rel = rec.get("relative_residual")
         resid = rec.get("residual")
         scale = resid / rel if resid and rel else None
-        info = rec.get("info") or {}
-        cycle = info.get("cycle", "")  # multigrid's and mg-cg's
-        if info.get("cycle_switch") is not None:
-            cycle = f"{cycle}: F after {info['cycle_switch']}"
+        cycle = cycle_label(rec.get("info") or {}) or ""  # multigrid's and mg-cg's
         rows.append({"problem": cfg["problem"], "method": cfg["method"], "cycle": cycle,
                      "status": rec.get("status", "missing"),
                      "iterations": rec.get("iterations"), "factor": rec.get("factor"),

@@ -34,8 +34,8 @@ from solvers.elliptic.peers import PeerUnavailable
 from solvers.elliptic.stopping import REASON_MAXITER
 
 RECORD_KEYS = ("method", "status", "iterations", "converged", "stop_reason", "wall_seconds",
-               "residual", "relative_residual", "factor", "true_error_max", "reference",
-               "continuum_error_max")
+               "residual", "relative_residual", "factor", "cycle", "true_error_max",
+               "reference", "continuum_error_max")
 """The keys of ``hydroverify elliptic --json`` (one object per method)."""
 
 # Smallest grids used to trigger JIT compilation before timing
@@ -43,6 +43,16 @@ RECORD_KEYS = ("method", "status", "iterations", "converged", "stop_reason", "wa
 WARMUP_N = {"dirichlet": 9, "neumann": 9, "periodic": 8}
 SHORT_RUN_SECONDS = 1.0
 MAX_REPEATS = 3
+
+
+def cycle_label(info: dict) -> str | None:
+    """The multigrid cycle a solve ran: ``"V"``, ``"auto"``, ``"auto: F after k"``
+    (auto cycles that handed over to F-cycles after cycle k); None for methods
+    without cycles."""
+    cycle = info.get("cycle")
+    if cycle is not None and info.get("cycle_switch") is not None:
+        return f"{cycle}: F after {info['cycle_switch']}"
+    return cycle
 
 
 def parse_methods(text: str) -> list[str]:
@@ -170,7 +180,7 @@ def solve_case(problem, n: int, method: str, *, stop: str = "residual",
         "compile_seconds": compile_seconds, "repeats": len(walls),
         "residual": residual,
         "relative_residual": residual / bnorm if bnorm > 0 else residual,
-        "factor": res.factor, "h": float(grid.h),
+        "factor": res.factor, "cycle": cycle_label(res.info), "h": float(grid.h),
         "true_error_max": res.true_error_max,
         "reference": exact_discrete_method(grid, remove),
         "continuum_error_max": errors["u"]["Linf"] if errors else None,

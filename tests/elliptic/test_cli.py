@@ -112,6 +112,13 @@ def test_convergence_is_the_converge_study(tmp_path, capsys):
      "is available here"),
     (["elliptic", "poisson-3d", "--n", "3000", "--method", "cg"], "is available here"),
     (["elliptic", "high-contrast", "--convergence"], "no exact continuous solution"),
+    (["elliptic", "laplace-box", "--n", "9", "--method", "multigrid", "--cycle", "X"],
+     "unknown multigrid cycle"),
+    (["elliptic", "laplace-box", "--n", "9", "--method", "mg-cg", "--cycle", "auto"],
+     "needs a symmetric cycle"),
+    (["elliptic", "laplace-box", "--n", "9", "--method", "cg", "--cycle", "V"],
+     "--cycle applies to"),
+    (["elliptic", "laplace-box", "--n", "9", "--method", "multigrid", "--cycle", "F"], None),
 ])
 def test_bad_input_is_one_line_and_exit_2(argv, match, capsys):
     if match is None:  # a valid call, for contrast: it runs
@@ -192,3 +199,16 @@ def test_all_is_every_applicable_method(capsys):
     names = [r["method"] for r in recs]
     assert names == [m for m in METHODS if m not in ("dst", "fft")]
     assert all(r["status"] for r in recs)
+
+
+def test_the_cycle_that_ran_is_in_the_json(capsys):
+    """The checkerboard at 129^2: auto cycles hand over to F-cycles after the
+    second V-cycle, ``--cycle V`` keeps V-cycles (and needs more of them)."""
+    runs = {}
+    for extra in ([], ["--cycle", "V"]):
+        main(["elliptic", "checkerboard", "--n", "129", "--method", "multigrid", "--json",
+              *extra])
+        rec = json.loads(capsys.readouterr().out.strip())
+        runs[rec["cycle"]] = rec
+    assert set(runs) == {"auto: F after 2", "V"}
+    assert runs["auto: F after 2"]["iterations"] < runs["V"]["iterations"]
