@@ -208,6 +208,26 @@ def test_stiff_1025_rtol_1e8(benchmark, name, method):
     assert r.status in ("converged", "stagnated")
 
 
+@pytest.mark.parametrize("cycle", ["V", "auto"])
+@pytest.mark.parametrize("name", ["checkerboard", "rotated-anisotropic", "high-contrast"])
+def test_multigrid_cycles_1025(benchmark, name, cycle):
+    """Multigrid's V-cycles against its default auto cycles (V, then F once a
+    V-cycle falls short of 0.2) at 1025^2, rtol 1e-8; ``extra_info`` has the
+    cycles, the measured factor and the cycle after which F-cycles ran."""
+    from solvers.elliptic import solve
+
+    p, ref, ref_method = _issue12_problem(name, 1025, "multigrid")
+    solve(p, "multigrid", rtol=1e-8, maxiter=2, cycle=cycle)
+    r = benchmark.pedantic(solve, args=(p, "multigrid"),
+                           kwargs=dict(rtol=1e-8, reference=ref, cycle=cycle),
+                           rounds=3, iterations=1)
+    benchmark.extra_info.update(
+        iterations=r.iterations, status=r.status, factor=r.factor,
+        cycle_switch=r.info.get("cycle_switch"), true_error=r.true_error_max,
+        reference=ref_method)
+    assert r.status in ("converged", "stagnated")
+
+
 @pytest.mark.parametrize("method", ["pyamg-rs", "pyamg-sa"])
 @pytest.mark.parametrize("name", ["poisson-2d", "high-contrast", "anisotropic"])
 def test_pyamg_peer_1025(benchmark, name, method):
