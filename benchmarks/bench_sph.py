@@ -85,3 +85,34 @@ def test_sod_640(benchmark, threads, formulation):
         "steps": result.steps, "run_wall_seconds": result.wall_seconds,
         "compile_seconds": result.compile_seconds, "status": result.status,
     })
+
+
+@pytest.mark.parametrize("build", ["one-scan", "two-scans"])
+@pytest.mark.parametrize("dim, side", [(2, 256), (3, 32)])
+def test_pair_list_build(benchmark, threads, dim, side, build):
+    """A rebuild's pair list: one scan (told the last list's length) against the
+    counting and filling scans (told nothing); ``extra_info`` has ns per
+    particle. Both give the same list (checked here as well)."""
+    from solvers.sph.neighbours import build_pair_list
+
+    perf.warm(dim)
+    before = numba.get_num_threads()
+    numba.set_num_threads(threads)
+    try:
+        sim = SPHSimulation(perf.lattice_scene(dim, side),
+                            perf.benchmark_scheme("cubic-spline", 1.2), perf.GAMMA)
+        sim.initialise()
+        sim.step()
+        radius = sim.list_radius
+        args = (sim._pos, radius, sim.box_lo, sim.box_hi, sim.periodic)
+        reference = build_pair_list(*args)  # two scans, at the current positions
+        expected = reference[1].size if build == "one-scan" else 0
+        built = benchmark.pedantic(build_pair_list, args=(*args, expected), rounds=5,
+                                   iterations=1, warmup_rounds=1)
+    finally:
+        numba.set_num_threads(before)
+    for got, want in zip(built[:3], reference[:3]):
+        assert np.array_equal(got, want)
+    benchmark.extra_info.update({"n": sim.n, "threads": threads,
+                                 "ns_per_particle": benchmark.stats.stats.min / sim.n * 1e9,
+                                 "entries_per_particle": sim.neigh.size / sim.n})
