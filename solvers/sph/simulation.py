@@ -185,12 +185,14 @@ class SPHSimulation(ParticleOrder, ThreadChoice):
             self._permute(perm)
             radius = radius[perm]
         expected = 0  # the last list's length, scaled by the search volumes
-        if self.list_rebuilds:
+        if self.list_rebuilds and self.neigh.size:  # (none after a failed build)
             volume = np.sum(self.list_radius ** self.dim)
             expected = int(self.neigh.size * np.sum(radius ** self.dim) / volume)
         # The old list goes before the new one is built: both at once were
-        # 1.24 kB per particle at 1M particles in 3-d, against 0.81 kB.
+        # 1.24 kB per particle at 1M particles in 3-d, against 0.81 kB. Until the
+        # new one is in place no h is covered (a failed build leaves no stale list).
         self.neigh = self.offsets = self.designated_end = np.zeros(0, dtype=np.int64)
+        self.list_radius = np.zeros(self.n)
         (self.offsets, self.neigh, self.designated_end, self.slab_start, self.slab_members,
          self.n_colours, status) = build_pair_list(self._pos, radius, self.box_lo,
                                                    self.box_hi, self.periodic, expected)

@@ -84,8 +84,9 @@ def test_auto_cycles_hand_over_to_f_where_v_cycles_fall_short():
     assert factors(v)[3:10].min() > 0.3 and factors(auto)[3:8].max() < 0.15
     assert auto.iterations < v.iterations
     ref = direct(p).u
-    scale = np.abs(ref).max()
-    assert np.abs(auto.u - ref).max() <= 1e-6 * scale
+    scale = np.abs(ref).max()  # measured: 1.1e-11 (auto) and 2.2e-11 (V) against 8.4e-3
+    for run in (auto, v):
+        assert np.abs(run.u - ref).max() <= 1e-8 * scale
 
 
 def test_auto_cycles_are_v_cycles_where_those_suffice():

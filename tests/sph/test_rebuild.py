@@ -35,3 +35,21 @@ def test_a_rebuild_frees_the_old_list_and_expects_about_the_new_length(monkeypat
     fresh = build_pair_list(sim._pos, sim.list_radius, sim.box_lo, sim.box_hi, sim.periodic)
     for got, want in zip((sim.offsets, sim.neigh, sim.designated_end), fresh[:3]):
         np.testing.assert_array_equal(got, want)
+
+
+def test_a_failed_rebuild_leaves_no_list_that_claims_to_cover(monkeypatch):
+    """The old list is gone before the build: if the build fails, the next step
+    must rebuild rather than read the emptied arrays."""
+    sim = SPHSimulation(lattice_scene(2, 16), benchmark_scheme("cubic-spline", 1.2), GAMMA)
+    sim.initialise()
+    assert sim._list_covers()
+
+    def fails(*args):
+        raise MemoryError("no room for the list")
+
+    monkeypatch.setattr(simulation_module, "build_pair_list", fails)
+    with pytest.raises(MemoryError):
+        sim.rebuild_pair_list()
+    assert sim.neigh.size == 0 and not sim._list_covers()
+    monkeypatch.undo()
+    assert sim.step() == "ok" and sim.neigh.size > 0
